@@ -1,0 +1,8 @@
+# Every examples/NN_topic.cpp is one executable, vfix_example_NN_topic. CI runs them.
+file(GLOB example_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${example_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(vfix_example_${name} ${src})
+  target_link_libraries(vfix_example_${name} PRIVATE vfix vfix_warnings)
+  target_compile_definitions(vfix_example_${name} PRIVATE VFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

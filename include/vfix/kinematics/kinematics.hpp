@@ -1,0 +1,94 @@
+#pragma once
+/// @file
+/// Forward kinematics and geometric Jacobians of a RobotModel, in a workspace sized once.
+/// Nothing here allocates after the workspace is constructed, and nothing throws
+/// (sizes are checked with debug asserts; callers validate at setup).
+
+#include <cassert>
+#include <cmath>
+#include <vector>
+
+#include "vfix/kinematics/robot_model.hpp"
+
+namespace vfix {
+
+/// Mutable per-thread data for one RobotModel: the link poses of the last FK call.
+class KinematicsWorkspace {
+ public:
+  explicit KinematicsWorkspace(const RobotModel& model)
+      : link_poses_(model.links().size(), Pose::Identity()),
+        joint_axes_(static_cast<std::size_t>(model.dof()), Vec3::Zero()),
+        joint_origins_(static_cast<std::size_t>(model.dof()), Vec3::Zero()) {}
+
+  /// Pose of link i (index into RobotModel::links()) in the base frame, after forward_kinematics.
+  const Pose& link_pose(int link) const { return link_poses_[static_cast<std::size_t>(link)]; }
+  /// Axis of moving joint k in the base frame (unit), after forward_kinematics.
+  const Vec3& joint_axis(int k) const { return joint_axes_[static_cast<std::size_t>(k)]; }
+  /// A point on the axis of moving joint k in the base frame, after forward_kinematics.
+  const Vec3& joint_origin(int k) const { return joint_origins_[static_cast<std::size_t>(k)]; }
+
+ private:
+  friend void forward_kinematics(const RobotModel&, KinematicsWorkspace&,
+                                 const Eigen::Ref<const VecX>&) noexcept;
+  std::vector<Pose> link_poses_;
+  std::vector<Vec3> joint_axes_;
+  std::vector<Vec3> joint_origins_;
+};
+
+/// Poses of every link of the chain for the joint positions q (size dof()), in the base frame.
+inline void forward_kinematics(const RobotModel& model, KinematicsWorkspace& ws,
+                               const Eigen::Ref<const VecX>& q) noexcept {
+  assert(q.size() == model.dof());
+  Pose current = Pose::Identity();
+  ws.link_poses_[0] = current;
+  int k = 0;
+  const auto& chain = model.chain();
+  for (std::size_t i = 0; i < chain.size(); ++i) {
+    const Joint& joint = chain[i];
+    current = current * joint.origin;
+    if (joint.moves()) {
+      const Vec3 axis_base = current.linear() * joint.axis;
+      ws.joint_axes_[static_cast<std::size_t>(k)] = axis_base;
+      ws.joint_origins_[static_cast<std::size_t>(k)] = current.translation();
+      const double qk = q[k];
+      if (joint.type == JointType::prismatic) {
+        current.translation() += axis_base * qk;
+      } else {
+        current.linear() = current.linear() * Eigen::AngleAxisd(qk, joint.axis).toRotationMatrix();
+      }
+      ++k;
+    }
+    ws.link_poses_[i + 1] = current;
+  }
+}
+
+/// Base-frame position of a point given in the frame of link `link`.
+inline Vec3 point_position(const KinematicsWorkspace& ws, int link, const Vec3& point_in_link) noexcept {
+  return ws.link_pose(link) * point_in_link;
+}
+
+/// 6×dof geometric Jacobian of a point fixed to link `link` (given in that link's frame), in the
+/// base frame: linear velocity rows first, then angular velocity. Analytic, from the joint axes
+/// of the last forward_kinematics call. `jacobian` must be 6×dof.
+inline void point_jacobian(const RobotModel& model, const KinematicsWorkspace& ws, int link,
+                           const Vec3& point_in_link, Eigen::Ref<Matrix6X> jacobian) noexcept {
+  assert(jacobian.cols() == model.dof());
+  const Vec3 p = point_position(ws, link, point_in_link);
+  const int upstream = model.moving_joints_before(link);
+  for (int k = 0; k < model.dof(); ++k) {
+    if (k >= upstream) {
+      jacobian.col(k).setZero();
+      continue;
+    }
+    const Vec3& z = ws.joint_axis(k);
+    if (model.joint(k).type == JointType::prismatic) {
+      jacobian.col(k).head<3>() = z;
+      jacobian.col(k).tail<3>().setZero();
+    } else {
+      jacobian.col(k).head<3>() = z.cross(p - ws.joint_origin(k));
+      jacobian.col(k).tail<3>() = z;
+    }
+  }
+}
+
+}  // namespace vfix

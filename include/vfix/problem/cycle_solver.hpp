@@ -1,0 +1,99 @@
+#pragma once
+/// @file
+/// One control cycle of Eq. (1):
+///     Δq* = argmin Σ_i c_i ‖J_i Δq − Δx_i^d‖²  (+ soft fixtures, + damping)
+///           s.t.  hard fixtures (linear rows, norms, or cutting planes),
+///                 q_min ≤ q + Δq ≤ q_max,  |Δq_k| ≤ q̇_max,k · dt,  ‖Δq‖ ≤ step_norm_max
+/// then an independent verification of the step by forward kinematics.
+/// CONTRACT between the problem layer and the control layer (issue 4 / issue 5).
+
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "vfix/fixtures/fixture.hpp"
+#include "vfix/kinematics/kinematics.hpp"
+#include "vfix/solvers/qp_problem.hpp"
+
+namespace vfix {
+
+enum class SolveMode {
+  linear,     ///< polyhedral form of every fixture: one QP
+  nonlinear,  ///< norm constraints with NLopt SLSQP
+  exact       ///< QP + tangent cutting planes until the nonlinear tolerance holds
+};
+
+enum class CycleStatus {
+  not_run,
+  ok,                   ///< Δq verified and sent
+  dead_band,            ///< solution below the dead band: zero motion, not a fault
+  infeasible,           ///< hard fixtures conflict: hold; conflicting fixtures named
+  verification_failed,  ///< the step failed the FK check of a hard fixture or a limit: hold
+  solver_failure,       ///< max iterations / numerical trouble: hold
+  invalid_input         ///< NaN/Inf in q or in the operator input: hold
+};
+std::string_view to_string(CycleStatus s) noexcept;
+/// True for every status that sends zero motion.
+constexpr bool is_hold(CycleStatus s) noexcept { return s != CycleStatus::ok; }
+
+/// What the operator asks for this cycle: the wanted tip displacement (Δx_p^d, m) and rotation
+/// vector (Δx_r^d, rad) in the base frame.
+struct OperatorInput {
+  Vec3 linear = Vec3::Zero();
+  Vec3 angular = Vec3::Zero();
+};
+
+struct CycleConfig {
+  double dt = 1e-3;                         ///< cycle period [s]
+  SolveMode mode = SolveMode::linear;
+  double position_weight = 1.0;             ///< c for the tip displacement [1/m²]
+  double orientation_weight = 0.01;         ///< c for the rotation [1/rad²]
+  double damping = 1e-8;                    ///< λ², added to the Hessian (singular/redundant arms)
+  double velocity_scale = 1.0;              ///< fraction of the URDF velocity limits used
+  double step_norm_max = 0.0;               ///< ‖Δq‖ bound; ≤ 0: none
+  double dead_band = 0.0;                   ///< ‖Δq‖ below this is sent as zero
+  int tip_link = -1;                        ///< link index of the tool tip; −1: the chain's tip
+  Vec3 tip_point = Vec3::Zero();            ///< tool tip in that link's frame [m]
+  Vec3 tool_axis = Vec3::UnitZ();           ///< shaft direction in the tip link's frame
+  double verify_tolerance = 1e-9;           ///< slack on hard-fixture residuals in verification [m]
+  int exact_max_rounds = 20;                ///< cutting-plane rounds in exact mode
+};
+
+struct CycleResult {
+  CycleStatus status = CycleStatus::not_run;
+  VecX dq;                                  ///< the command increment (zero on hold)
+  ToolState before;                         ///< tool state at q
+  ToolState after;                          ///< tool state at q + dq (true FK)
+  std::vector<double> residuals;            ///< per fixture, true residual after the step
+  std::vector<int> conflicting;             ///< fixture indices of a conflict (size = count)
+  int qp_iterations = 0;
+  int rounds = 0;                           ///< constraint-generation / cutting-plane rounds
+  double solve_time_s = 0.0;                ///< solver only
+};
+
+class CycleSolver {
+ public:
+  /// Setup: sizes every workspace, validates the configuration and the fixtures.
+  /// @throws std::invalid_argument with a clear message on bad configuration.
+  CycleSolver(const RobotModel& model, std::vector<std::unique_ptr<Fixture>> fixtures,
+              CycleConfig config);
+  ~CycleSolver();
+  CycleSolver(CycleSolver&&) noexcept;
+  CycleSolver& operator=(CycleSolver&&) noexcept;
+
+  /// Real-time: one cycle at joint positions q. No allocation, no exception.
+  const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& input) noexcept;
+
+  /// The QP of the last cycle (linear and exact modes), e.g. to dump a failing cycle as JSON.
+  const QpProblem& last_problem() const noexcept;
+  const RobotModel& model() const noexcept;
+  const CycleConfig& config() const noexcept;
+  int fixture_count() const noexcept;
+  const Fixture& fixture(int i) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vfix

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs the Debian packages vfix needs, only those that are missing.
+# Idempotent: when everything is present it prints one line and changes nothing.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libnlopt-cxx-dev
+  catch2 libyaml-cpp-dev nlohmann-json3-dev libbenchmark-dev
+  gnuplot-nox
+)
+# Fuzzing and sanitizer builds (issue 7) use clang-14 and its runtime.
+if [[ "${VFIX_WITH_FUZZ:-0}" == "1" ]]; then
+  packages+=(clang-14 libclang-rt-14-dev)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+if ! "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"; then
+  "${sudo_cmd[@]}" apt-get update
+  "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,112 @@
+#include "vfix/kinematics/robot_model.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_set>
+
+namespace vfix {
+
+std::string_view to_string(JointType type) noexcept {
+  switch (type) {
+    case JointType::revolute: return "revolute";
+    case JointType::continuous: return "continuous";
+    case JointType::prismatic: return "prismatic";
+    case JointType::fixed: return "fixed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw std::invalid_argument(source + ": " + what);
+}
+
+std::string joint_ref(const Joint& j) { return "joint '" + j.name + "'"; }
+
+void check_joint(const std::string& source, const Joint& j) {
+  if (j.name.empty()) fail(source, "a joint has an empty name");
+  if (!j.origin.matrix().allFinite())
+    fail(source, joint_ref(j) + ": origin is not finite");
+  const Mat3 r = j.origin.linear();
+  if ((r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 || r.determinant() < 0.0)
+    fail(source, joint_ref(j) + ": origin rotation is not a proper rotation");
+  if (!j.moves()) return;
+  if (!j.axis.allFinite()) fail(source, joint_ref(j) + ": axis is not finite");
+  if (std::abs(j.axis.norm() - 1.0) > 1e-9)
+    fail(source, joint_ref(j) + ": axis must be a unit vector (normalize it before building)");
+  if (std::isnan(j.lower) || std::isnan(j.upper))
+    fail(source, joint_ref(j) + ": limit is NaN");
+  if (j.type != JointType::continuous) {
+    if (!std::isfinite(j.lower) || !std::isfinite(j.upper))
+      fail(source, joint_ref(j) + ": limits must be finite for a " + std::string(to_string(j.type)) + " joint");
+    if (j.lower > j.upper) {
+      std::ostringstream os;
+      os << joint_ref(j) << ": lower limit " << j.lower << " is above upper limit " << j.upper;
+      fail(source, os.str());
+    }
+  }
+  if (!std::isfinite(j.velocity) || j.velocity <= 0.0) {
+    std::ostringstream os;
+    os << joint_ref(j) << ": velocity limit must be a positive finite number, got " << j.velocity;
+    fail(source, os.str());
+  }
+}
+
+}  // namespace
+
+RobotModel::RobotModel(std::vector<Joint> chain, std::string source)
+    : chain_(std::move(chain)), source_(std::move(source)) {
+  if (chain_.empty()) fail(source_, "the chain has no joints (base and tip are the same link?)");
+  std::unordered_set<std::string> joint_names;
+  links_.push_back(chain_.front().parent_link);
+  moving_before_.push_back(0);
+  for (std::size_t i = 0; i < chain_.size(); ++i) {
+    Joint& j = chain_[i];
+    check_joint(source_, j);
+    if (!joint_names.insert(j.name).second) fail(source_, joint_ref(j) + ": duplicate joint name");
+    if (j.parent_link != links_.back())
+      fail(source_, joint_ref(j) + ": parent link '" + j.parent_link + "' is not the child of the previous joint ('" + links_.back() + "')");
+    if (j.child_link.empty() || j.parent_link.empty()) fail(source_, joint_ref(j) + ": empty link name");
+    for (const auto& l : links_)
+      if (l == j.child_link) fail(source_, joint_ref(j) + ": link '" + j.child_link + "' appears twice in the chain");
+    if (j.type == JointType::continuous) {
+      j.lower = -std::numeric_limits<double>::infinity();
+      j.upper = std::numeric_limits<double>::infinity();
+    }
+    if (j.moves()) moving_.push_back(static_cast<int>(i));
+    links_.push_back(j.child_link);
+    moving_before_.push_back(static_cast<int>(moving_.size()));
+  }
+  const auto n = static_cast<Eigen::Index>(moving_.size());
+  lower_.resize(n);
+  upper_.resize(n);
+  velocity_.resize(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Joint& j = chain_[static_cast<std::size_t>(moving_[static_cast<std::size_t>(k)])];
+    lower_[k] = j.lower;
+    upper_[k] = j.upper;
+    velocity_[k] = j.velocity;
+  }
+}
+
+int RobotModel::find_link(std::string_view name) const noexcept {
+  for (std::size_t i = 0; i < links_.size(); ++i)
+    if (links_[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+int RobotModel::link_index(std::string_view name) const {
+  const int i = find_link(name);
+  if (i < 0) fail(source_, "link '" + std::string(name) + "' is not on the chain " + base_link() + " -> " + tip_link());
+  return i;
+}
+
+int RobotModel::find_joint(std::string_view name) const noexcept {
+  for (int k = 0; k < dof(); ++k)
+    if (joint(k).name == name) return k;
+  return -1;
+}
+
+}  // namespace vfix

@@ -1,0 +1,33 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+option(VFIX_SANITIZED "Sanitizer build: do not replace operator new (alloc tests skip)" OFF)
+
+# Shared test support: Catch2's main, the counting operator new, seeds from the command line.
+add_library(vfix_test_support STATIC support/main.cpp support/alloc_counter.cpp)
+target_include_directories(vfix_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vfix_test_support PUBLIC vfix Catch2::Catch2)
+target_compile_definitions(vfix_test_support PUBLIC
+  VFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VFIX_TOOL_PATH="$<$<TARGET_EXISTS:vfix_tool>:$<TARGET_FILE:vfix_tool>>"
+  $<$<BOOL:${VFIX_SANITIZED}>:VFIX_SANITIZED=1>)
+
+# One test binary per layer (tests/<layer>/*.cpp), so that the layers build independently.
+foreach(layer kinematics solvers fixtures problem control tool)
+  file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  if(layer_sources)
+    add_executable(vfix_tests_${layer} ${layer_sources})
+    target_link_libraries(vfix_tests_${layer} PRIVATE vfix_test_support vfix_warnings
+      NLopt::nlopt nlohmann_json::nlohmann_json yaml-cpp)
+    if(TARGET vfix_tool)
+      add_dependencies(vfix_tests_${layer} vfix_tool)
+    endif()
+    catch_discover_tests(vfix_tests_${layer} TEST_PREFIX "${layer}: "
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endif()
+endforeach()
+
+file(GLOB packaging_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/packaging/*.cmake)
+foreach(t ${packaging_tests})
+  include(${t})
+endforeach()
