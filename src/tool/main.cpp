@@ -1,2 +1,45 @@
+// vfix: the command-line tool (../shared/spec/cli-and-scenarios.md is its contract).
 #include <cstdio>
-int main() { std::puts("vfix: the tool is being built"); return 0; }
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "cli.hpp"
+#include "commands.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: vfix <command> [options]\n"
+    "  info ROBOT.urdf [--base LINK] [--tip LINK] [--json]\n"
+    "  fk   ROBOT.urdf --tip LINK [--base LINK] --q v1,v2,... [--point x,y,z] [--json]\n"
+    "  run  SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet]\n"
+    "  qp   PROBLEM.json [--solver active-set|nlopt]\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace vfix::tool;
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  const ArgList args(argv + 2, argv + argc);
+  try {
+    if (command == "info") return cmd_info(args);
+    if (command == "fk") return cmd_fk(args);
+    if (command == "qp") return cmd_qp(args);
+    if (command == "run") return cmd_run(args);
+    if (command == "--help" || command == "-h" || command == "help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    std::cerr << "vfix: unknown command '" << command << "'\n" << kUsage;
+    return 2;
+  } catch (const std::exception& e) {
+    // Every bad input ends here: one line, exit 2.
+    std::cerr << "vfix " << command << ": " << e.what() << "\n";
+    return 2;
+  }
+}
