@@ -1,6 +1,7 @@
 #include "vfix/kinematics/robot_model.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
