@@ -21,7 +21,10 @@
 ///   (no fresh data), and commands written meanwhile are lost (counted in stalled_commands()).
 ///   The joints keep moving toward the last set-point that arrived.
 /// A scheduled event fires at the first read() (read_error, stall) or write() (write_error,
-/// drop) whose time is ≥ its `at`.
+/// drop) whose time is ≥ its `at`; a write's time is the time of the cycle's read. A stall
+/// lasts until at + duration.
+/// The driver itself refuses (error, counted in write_errors()) a command with a non-finite
+/// value and a write() before the first read().
 
 #include <cstdint>
 #include <random>
@@ -114,6 +117,8 @@ class LoopbackDriver final : public HardwareDriver {
   std::int64_t read_errors() const noexcept { return read_errors_; }
   std::int64_t write_errors() const noexcept { return write_errors_; }
   std::int64_t stall_cycles() const noexcept { return stall_cycles_; }
+  /// Commands replaced by a second write() in the same cycle (only the last one is applied).
+  std::int64_t superseded_commands() const noexcept { return superseded_; }
   /// True joint position now (the simulation's ground truth) [m or rad].
   const VecX& actual_position() const noexcept { return x_; }
   /// The set-point the joints are moving toward [m or rad].
@@ -126,7 +131,9 @@ class LoopbackDriver final : public HardwareDriver {
  private:
   bool scheduled(FaultKind kind, double time_s) noexcept;
   bool random_event(double rate) noexcept;
+  void open_slot(double time_s) noexcept;
   DriverReturn replay_read(double time_s, JointState& out) noexcept;
+  DriverReturn replay_write(const JointCommand& command) noexcept;
 
   LoopbackSettings settings_;
   std::vector<FaultEvent> schedule_;   // sorted by time
@@ -145,9 +152,9 @@ class LoopbackDriver final : public HardwareDriver {
   double stall_until_ = -std::numeric_limits<double>::infinity();
   std::int64_t cycles_ = 0;   // read() calls; the current cycle is cycles_ − 1
   std::int64_t writes_ = 0, applied_ = 0, dropped_ = 0, stalled_cmds_ = 0;
-  std::int64_t read_errors_ = 0, write_errors_ = 0, stall_cycles_ = 0;
+  std::int64_t read_errors_ = 0, write_errors_ = 0, stall_cycles_ = 0, superseded_ = 0;
   bool in_cycle_stall_ = false;  // the current cycle's read was stale
-  bool recording_cycle_ = false; // the current cycle has a recording slot
+  int slot_ = -1;                // recording slot of the current cycle, −1 if none
   LoopbackRecording rec_;
   LoopbackRecording replay_;
   int replay_next_ = 0;
