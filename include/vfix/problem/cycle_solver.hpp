@@ -57,7 +57,35 @@ struct CycleConfig {
   Vec3 tool_axis = Vec3::UnitZ();           ///< shaft direction in the tip link's frame
   double verify_tolerance = 1e-9;           ///< slack on hard-fixture residuals in verification [m]
   int exact_max_rounds = 20;                ///< cutting-plane rounds in exact mode
+  // ---- extensions (problem layer); see docs/cycle.md ----
+  /// Linear/exact modes: generate facet rows lazily (the most violated facet of each ball is
+  /// appended and the QP resumed until none is violated). false: every facet row up front,
+  /// i.e. the full polyhedral QP (same result; for tests and benchmarks).
+  bool lazy_rows = true;
+  /// Start each cycle from the previous cycle's active rows (same order) and active bounds.
+  bool warm_start = true;
+  /// Cutting planes (exact mode, nonlinear-form fixtures, recovering fixtures, the step-norm
+  /// bound) stop once ‖v‖ ≤ r·(1 + exact_tolerance) [-].
+  double exact_tolerance = 1e-6;
+  /// Verification slack for the second-order terms the linearization drops (the true residual
+  /// after the step may exceed the linearized one by this much) [m or rad].
+  double second_order_tolerance = 1e-8;
+  /// A violated hard fixture that, with the other hard fixtures kept, can be brought back by
+  /// less than this fraction of its required per-cycle rate is a conflict [-].
+  double recovery_min_progress = 0.1;
+  /// Cap on constraint-generation rounds (QP resumes) per solve, all row kinds together.
+  int max_rounds = 200;
+  /// Absolute feasibility tolerance of the QP rows and bounds [m or rad].
+  double qp_feasibility_tolerance = 1e-13;
+  /// Nonlinear mode: relative tolerance on Δq of SLSQP [-].
+  double nlopt_xtol_rel = 1e-10;
+  /// Nonlinear mode: cap on SLSQP evaluations per cycle.
+  int nlopt_max_evaluations = 500;
 };
+
+/// CycleResult::conflicting / failed_fixture entries that are not fixtures.
+inline constexpr int kJointLimits = -1;    ///< the position limits or the increment limits
+inline constexpr int kStepNormBound = -2;  ///< the ‖Δq‖ bound (CycleConfig::step_norm_max)
 
 struct CycleResult {
   CycleStatus status = CycleStatus::not_run;
@@ -69,6 +97,14 @@ struct CycleResult {
   int qp_iterations = 0;
   int rounds = 0;                           ///< constraint-generation / cutting-plane rounds
   double solve_time_s = 0.0;                ///< solver only
+  // ---- extensions (problem layer) ----
+  /// verification_failed: index of the fixture whose check failed, or kJointLimits; else −1
+  /// is also kJointLimits, so read it only for that status.
+  int failed_fixture = kJointLimits;
+  int rows = 0;                             ///< QP rows in use at the end of the solve
+  int solves = 0;                           ///< QP/SQP solver calls this cycle (resumes included)
+  bool recovering = false;                  ///< some hard fixture was violated at q
+  std::vector<double> residuals_before;     ///< per fixture, true residual at q
 };
 
 class CycleSolver {
