@@ -101,6 +101,14 @@ void LoopbackDriver::replay(LoopbackRecording recording) {
   replay_active_ = true;
 }
 
+void LoopbackDriver::set_actual_position(const VecX& q) {
+  if (q.size() != dof() || !q.allFinite())
+    bad("set_actual_position: expected " + std::to_string(dof()) + " finite values");
+  x_ = q;
+  r_ = q;
+  std::fill(pending_tag_.begin(), pending_tag_.end(), -1);
+}
+
 bool LoopbackDriver::scheduled(FaultKind kind, double time_s) noexcept {
   for (std::size_t i = 0; i < schedule_.size(); ++i) {
     if (schedule_[i].at > time_s) break;
@@ -153,12 +161,13 @@ DriverReturn LoopbackDriver::do_read(double time_s, JointState& out) noexcept {
     }
   }
   if (j > 0) {
-    double alpha = 1.0;
     if (settings_.lag_s > 0.0) {
       const double dt = time_s - last_time_;
-      alpha = dt > 0.0 ? 1.0 - std::exp(-dt / settings_.lag_s) : 0.0;
+      const double alpha = dt > 0.0 ? 1.0 - std::exp(-dt / settings_.lag_s) : 0.0;
+      x_ += alpha * (r_ - x_);
+    } else {
+      x_ = r_;  // exact: x + (r − x) need not round to r
     }
-    x_ += alpha * (r_ - x_);
   }
   last_time_ = time_s;
   if (slot_ >= 0) rec_.actual.col(slot_) = x_;

@@ -17,13 +17,15 @@
 ///     written only if the cycle says ok AND the controller's own check passes:
 ///        every component finite,
 ///        |q_cmd − q_measured| ≤ velocity_scale · q̇_max · period  (+ limit_tolerance),
-///        q_min ≤ q_cmd ≤ q_max (+ limit_tolerance) — or, if q_measured is already outside
-///        the limits, no farther outside than q_measured (recovery, pink #206);
-///     else status `rejected` (or the cycle's status) and a hold.
+///        q_min − limit_tolerance ≤ q_cmd ≤ q_max + limit_tolerance;
+///     else status `rejected` (or the cycle's status) and a hold. The hold set-point passes
+///     the same check before it is written.
 ///
 /// Hold set-point: the LAST COMMANDED position, projected onto the box
 ///     [q_measured − s, q_measured + s] ∩ [q_min, q_max],   s = velocity_scale · q̇_max · period
-/// (if q_measured is outside the limits by more than s: the point of the box nearest the limits).
+/// If that box is empty (q_measured outside the limits by more than s, e.g. the arm was pushed
+/// there), no command satisfies both the limits and the increment bound: nothing is written
+/// (the driver keeps its last set-point, which was within the limits).
 /// Why the commanded and not the measured position: commanding the measured position lets a
 /// joint under load or with lag creep (ros_controllers #297) and turns encoder noise into
 /// motion; commanding the last set-point keeps the joints where they were told to be. The
@@ -197,7 +199,8 @@ class BasicController {
   /// comment, step 4). Exposed for tests.
   bool command_is_safe(const VecX& command, const VecX& measured) const noexcept;
   /// Real-time: the hold set-point for the measured state (file comment), into `out`.
-  void hold_setpoint(const VecX& measured, VecX& out) const noexcept;
+  /// Returns false if there is none (the box is empty).
+  bool hold_setpoint(const VecX& measured, VecX& out) const noexcept;
 
  private:
   enum class Mode { idle, running, faulted, inactive, stopped };

@@ -119,6 +119,12 @@ class LoopbackDriver final : public HardwareDriver {
   std::int64_t stall_cycles() const noexcept { return stall_cycles_; }
   /// Commands replaced by a second write() in the same cycle (only the last one is applied).
   std::int64_t superseded_commands() const noexcept { return superseded_; }
+  /// Not real-time: displace the joints (the arm pushed by hand, or back-driven while the
+  /// controller was faulted). The set-point the joints follow becomes `q` as well, as a
+  /// position-controlled joint that is moved by hand and then re-enabled would do; commands
+  /// still in flight (latency) are discarded.
+  /// @throws std::invalid_argument on a wrong size or a non-finite value.
+  void set_actual_position(const VecX& q);
   /// True joint position now (the simulation's ground truth) [m or rad].
   const VecX& actual_position() const noexcept { return x_; }
   /// The set-point the joints are moving toward [m or rad].

@@ -150,21 +150,23 @@ bool BasicController<Cycle>::command_is_safe(const VecX& command,
     const double c = command[k], m = measured[k];
     if (!std::isfinite(c) || !std::isfinite(m)) return false;
     if (!(std::abs(c - m) <= step_[k] + tol)) return false;
-    const double lo = std::min(limits_.lower[k], m), hi = std::max(limits_.upper[k], m);
-    if (!(c >= lo - tol && c <= hi + tol)) return false;
+    if (!(c >= limits_.lower[k] - tol && c <= limits_.upper[k] + tol)) return false;
   }
   return true;
 }
 
 template <CycleLike Cycle>
-void BasicController<Cycle>::hold_setpoint(const VecX& measured, VecX& out) const noexcept {
+bool BasicController<Cycle>::hold_setpoint(const VecX& measured, VecX& out) const noexcept {
+  bool possible = true;
   for (int k = 0; k < dof_; ++k) {
     const double m = measured[k], s = step_[k];
     const double lo = std::max(limits_.lower[k], m - s), hi = std::min(limits_.upper[k], m + s);
     const double want = (have_cmd_ && std::isfinite(last_cmd_[k])) ? last_cmd_[k] : m;
     if (lo <= hi) out[k] = std::clamp(want, lo, hi);
-    else out[k] = (m > limits_.upper[k]) ? m - s : m + s;  // outside the limits: step back in
+    else possible = false;
+    if (!std::isfinite(out[k])) possible = false;
   }
+  return possible;
 }
 
 template <CycleLike Cycle>
@@ -273,8 +275,8 @@ const CycleTelemetry& BasicController<Cycle>::cycle(const OperatorInput& input,
     }
   }
   if (!motion) {
-    hold_setpoint(measured_, cmd_.position);
-    if (!command_is_safe(cmd_.position, measured_)) {  // cannot happen unless limits are odd
+    // The check is repeated on the hold set-point: it fails only if there is none.
+    if (!hold_setpoint(measured_, cmd_.position) || !command_is_safe(cmd_.position, measured_)) {
       ++counters_.silent;
       finish(t0, start_nominal);
       return tel_;
