@@ -123,10 +123,12 @@ class Reader {
     return *v;
   }
   double positive(const YAML::Node& n, const std::string& path, const std::string& unit) const {
-    return number(n, path, "a positive number" + unit, 0.0, kInf, true);
+    (void)unit;  // units are in docs/scenario-format.md; the message stays "expected a positive number, got …"
+    return number(n, path, "a positive number", 0.0, kInf, true);
   }
   double non_negative(const YAML::Node& n, const std::string& path, const std::string& unit) const {
-    return number(n, path, "a non-negative number" + unit, 0.0);
+    (void)unit;
+    return number(n, path, "a non-negative number", 0.0);
   }
 
   long long integer(const YAML::Node& n, const std::string& path, const std::string& expect,

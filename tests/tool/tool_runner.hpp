@@ -1,0 +1,77 @@
+#pragma once
+// Runs the vfix binary (VFIX_TOOL_PATH) on files in a per-process temporary directory and
+// captures its exit code, stdout and stderr.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace vfix::test {
+
+struct ToolRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+inline std::filesystem::path temp_dir() {
+  static const std::filesystem::path dir = [] {
+    auto d = std::filesystem::temp_directory_path() / ("vfix_tool_tests_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+inline std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+/// `vfix <args>` with stdout and stderr captured (args are shell-quoted).
+inline ToolRun run_tool(std::initializer_list<std::string> args) {
+  static int counter = 0;
+  const auto base = temp_dir() / ("run" + std::to_string(counter++));
+  std::string cmd = shell_quote(VFIX_TOOL_PATH);
+  for (const auto& a : args) cmd.append(" ").append(shell_quote(a));
+  cmd.append(" >").append(shell_quote(base.string() + ".out"));
+  cmd.append(" 2>").append(shell_quote(base.string() + ".err"));
+  const int status = std::system(cmd.c_str());
+  ToolRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(base.string() + ".out");
+  r.err = read_text(base.string() + ".err");
+  return r;
+}
+
+/// Splits a CSV line (no quoting: vfix writes none).
+inline std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+}  // namespace vfix::test
