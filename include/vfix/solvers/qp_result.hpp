@@ -45,10 +45,17 @@ struct QpResult {
   VecX x;                                 ///< solution (meaningful only when solved)
   double objective = 0.0;                 ///< ½xᵀHx + gᵀx
   std::vector<ActiveConstraint> active;   ///< working set at the end
-  VecX multipliers;                       ///< one per entry of `active`, ≥ 0 for inequalities
+  /// One per entry of `active`, ≥ 0 for inequalities and bounds. Solvers keep fixed storage
+  /// here: read the first active.size() entries (see the solver's result() for the signs).
+  VecX multipliers;
   /// For infeasible: constraints that cannot hold together (from the dual ray / the
   /// constraint that could not be added and the active ones it depends on).
   std::vector<ActiveConstraint> conflict;
+  /// Farkas weights, entry k for conflict[k] (storage has the capacity; read the first
+  /// conflict.size()): writing every conflict row as "row·x ≤ rhs" (inequality (aᵢ, bᵢ),
+  /// upper bound (eₖ, ubₖ), lower bound (−eₖ, −lbₖ), equality (Eⱼ, fⱼ)), w ≥ 0 except for
+  /// equalities, Σ w·row = 0 and Σ w·rhs < 0: no x satisfies those rows together.
+  VecX conflict_weights;
   int iterations = 0;
   double solve_time_s = 0.0;              ///< filled by callers that time it
 };
