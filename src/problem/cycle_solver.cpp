@@ -618,6 +618,7 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
 
 const QpResult& CycleSolver::Impl::timed(const QpResult& r, Clock::time_point t0) noexcept {
   solve_time += Clock::now() - t0;
+  res.qp_status = r.status;
   res.qp_iterations += r.iterations;
   ++res.solves;
   return r;
@@ -800,9 +801,15 @@ bool CycleSolver::Impl::recovery_bounds_only() noexcept {
       add_term(p.u, p.metric0 - inner, std::max(inner - p.metric0, 1e-300));
     }
   }
-  double scale = 1.0;
+  // Normalize (the minimizer does not depend on the objective's scale) and damp relative to
+  // it, so the Hessian is well conditioned whatever the violations' magnitudes.
+  double scale = 0.0;
   for (int i = 0; i < n; ++i) scale = std::max(scale, rec.H(i, i));
-  for (int i = 0; i < n; ++i) rec.H(i, i) += std::max(cfg.damping, 1e-12 * scale);
+  if (scale > 0.0) {
+    rec.H.topLeftCorner(n, n) /= scale;
+    rec.g.head(n) /= scale;
+  }
+  for (int i = 0; i < n; ++i) rec.H(i, i) += 1e-9;
   rec.lb.head(n) = lb;
   rec.ub.head(n) = ub;
   if (step_norm > 0.0) {
@@ -1031,6 +1038,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   res.rows = 0;
   res.recovering = false;
   res.failed_fixture = kJointLimits;
+  res.qp_status = QpStatus::not_run;
   solve_time = Clock::duration::zero();
 
   if (q.size() != n || !q.allFinite() || !in.linear.allFinite() || !in.angular.allFinite()) {

@@ -14,6 +14,7 @@
 #include "vfix/fixtures/fixture.hpp"
 #include "vfix/kinematics/kinematics.hpp"
 #include "vfix/solvers/qp_problem.hpp"
+#include "vfix/solvers/qp_result.hpp"
 
 namespace vfix {
 
@@ -104,6 +105,7 @@ struct CycleResult {
   int rows = 0;                             ///< QP rows in use at the end of the solve
   int solves = 0;                           ///< QP/SQP solver calls this cycle (resumes included)
   bool recovering = false;                  ///< some hard fixture was violated at q
+  QpStatus qp_status = QpStatus::not_run;   ///< outcome of the last QP (or SQP) solve this cycle
   std::vector<double> residuals_before;     ///< per fixture, true residual at q
 };
 
