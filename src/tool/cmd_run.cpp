@@ -150,11 +150,33 @@ double detrended_rms(const std::vector<Vec3>& x) {
   return std::sqrt(sum / static_cast<double>(n));
 }
 
+/// How far past its tolerance a hard fixture's true residual may go by design of the form in
+/// use: in linear mode the polyhedron of a ball reaches r/cos θ (θ the facets' coverage angle)
+/// unless conservative; in exact mode the cutting planes stop at r·(1 + exact_tolerance).
+/// The problem layer's verification allows the same.
+double form_allowance(const Fixture& f, const ToolState& s, const CycleConfig& cfg, int dof) {
+  std::vector<ConstraintBlock> blocks(static_cast<std::size_t>(f.block_count()), ConstraintBlock(dof));
+  f.linearize(s, blocks);
+  double allow = 0.0;
+  for (const auto& b : blocks) {
+    if (b.shape != BlockShape::ball && b.shape != BlockShape::shell) continue;
+    const double r = std::max(b.radius, 0.0);
+    if (cfg.mode == SolveMode::linear && b.facets != nullptr && !b.conservative)
+      allow = std::max(allow, r * (1.0 / std::cos(b.facets->coverage_angle) - 1.0));
+    else if (cfg.mode == SolveMode::exact)
+      allow = std::max(allow, r * cfg.exact_tolerance);
+  }
+  return allow;
+}
+
 struct FixtureSummary {
   std::string label;
   FixtureType type;
   bool hard = true;
+  double allowance = 0.0;  // [m or rad], see form_allowance
   double max_residual = -std::numeric_limits<double>::infinity();
+  double initial_residual = 0.0;  // at the phase start, before its first cycle
+  double final_residual = 0.0;    // after its last cycle
 };
 
 struct PhaseSummary {
@@ -297,8 +319,10 @@ int cmd_run(const ArgList& args) {
     for (int i = 0; i < nf; ++i) {
       const auto& spec = phase.fixtures[static_cast<std::size_t>(i)];
       sum.fixtures.push_back({spec.options.label, spec.type, spec.options.role == FixtureRole::hard,
+                              form_allowance(solver.fixture(i), current, cfg, model.dof()),
                               -std::numeric_limits<double>::infinity()});
       before[static_cast<std::size_t>(i)] = solver.fixture(i).residual(current);
+      sum.fixtures.back().initial_residual = before[static_cast<std::size_t>(i)];
     }
     std::vector<Vec3> tip_track, tremor_track;
     if (sum.tremor) {
@@ -323,10 +347,11 @@ int cmd_run(const ArgList& args) {
         const double r = solver.fixture(i).residual(current);
         auto& fs = sum.fixtures[static_cast<std::size_t>(i)];
         fs.max_residual = std::max(fs.max_residual, r);
+        fs.final_residual = r;
         double& prev = before[static_cast<std::size_t>(i)];
-        // A hard fixture is broken when it is violated and the cycle let the violation grow
-        // (a violated fixture that is being brought back is recovering, not broken).
-        if (fs.hard && r > slack && r > prev + slack) violated = true;
+        // A hard fixture is broken when it is violated beyond what its form allows and the
+        // cycle let the violation grow (a violated fixture being brought back is recovering).
+        if (fs.hard && r > fs.allowance + slack && r > prev + slack) violated = true;
         prev = r;
         const auto col = static_cast<std::size_t>(column_of[p][static_cast<std::size_t>(i)]);
         residual_row[col] = r;
@@ -397,7 +422,13 @@ int cmd_run(const ArgList& args) {
       pj["name"] = ps.name;
       pj["cycles"] = ps.cycles;
       pj["max_residual"] = nlohmann::json::object();
-      for (const auto& f : ps.fixtures) pj["max_residual"][f.label] = f.max_residual;
+      pj["initial_residual"] = nlohmann::json::object();
+      pj["final_residual"] = nlohmann::json::object();
+      for (const auto& f : ps.fixtures) {
+        pj["max_residual"][f.label] = f.max_residual;
+        pj["initial_residual"][f.label] = f.initial_residual;
+        pj["final_residual"][f.label] = f.final_residual;
+      }
       pj["status_counts"] = nlohmann::json::object();
       for (const auto& [k, v] : ps.status_counts) pj["status_counts"][k] = v;
       pj["hard_violations"] = ps.hard_violations;
@@ -433,8 +464,13 @@ int cmd_run(const ArgList& args) {
     std::string status;
     for (const auto& [k, v] : ps.status_counts) status += (status.empty() ? "" : " ") + k + " " + std::to_string(v);
     std::string res;
-    for (const auto& f : ps.fixtures)
+    for (const auto& f : ps.fixtures) {
       res += (res.empty() ? "" : ", ") + f.label + (f.hard ? "" : " (soft)") + " " + micro(f.max_residual, angular(f.type));
+      // A fixture violated when the phase began was being brought back: say where it ended.
+      if (f.initial_residual > f.allowance + slack)
+        res += " (violated at the start: " + micro(f.initial_residual, angular(f.type)) + ", at the end " +
+               micro(f.final_residual, angular(f.type)) + ")";
+    }
     if (res.empty()) res = "(no fixtures)";
     std::printf("%-16s %8lld  %-28s %s\n", ps.name.c_str(), static_cast<long long>(ps.cycles), status.c_str(), res.c_str());
     if (ps.tremor) {
