@@ -208,3 +208,86 @@ inline double check_farkas(const QpProblem& pb, const QpResult& r, double& gap, 
 }
 
 }  // namespace vfix::test
+
+namespace vfix::test {
+
+/// Plants an infeasible subsystem into a feasible random QP (rows appended to A, or
+/// equalities/bounds changed). Kinds: 0 opposite parallel rows, 1 a simplex of k+1 rows
+/// feasible k at a time but not together, 2 a row against a bound, 3 inconsistent
+/// equalities, 4 an equality against rows. Returns a description; `planted_first` receives
+/// the index of the first planted row (or −1 for kind 3).
+inline std::string plant_infeasibility(std::mt19937_64& rng, QpProblem& pb, int kind,
+                                       int& planted_first) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const int n = pb.n;
+  const double gap = std::pow(10.0, -4.0 * U(rng));  // 1e-4 … 1: how far from feasible
+  planted_first = pb.m;
+  VecX x0 = VecX::Zero(n);  // a reference point: rows are written relative to it
+  auto random_row = [&] {
+    VecX a(n);
+    for (int j = 0; j < n; ++j) a[j] = N(rng);
+    return a;
+  };
+  switch (kind) {
+    case 0: {
+      const VecX a = random_row();
+      const double beta = N(rng);
+      pb.add_row(a.transpose(), beta);
+      pb.add_row(-a.transpose(), -beta - gap);
+      return "opposite rows, gap " + std::to_string(gap);
+    }
+    case 1: {
+      const int k = std::uniform_int_distribution<int>(2, n)(rng);
+      VecX last = VecX::Zero(n);
+      double beta_sum = 0.0;
+      for (int i = 0; i < k; ++i) {
+        const VecX a = random_row();
+        const double w = 0.2 + U(rng), beta = N(rng);
+        pb.add_row(a.transpose(), beta);
+        last -= w * a;
+        beta_sum += w * beta;
+      }
+      pb.add_row(last.transpose(), -beta_sum - gap);  // Σ w a + last = 0, Σ w β + β_last < 0
+      return "simplex of " + std::to_string(k + 1) + " rows, gap " + std::to_string(gap);
+    }
+    case 2: {
+      const int j = std::uniform_int_distribution<int>(0, n - 1)(rng);
+      if (!std::isfinite(pb.ub[j])) pb.ub[j] = N(rng);
+      if (pb.lb[j] > pb.ub[j]) pb.lb[j] = pb.ub[j] - 1.0;
+      VecX a = VecX::Zero(n);
+      a[j] = -1.0;
+      pb.add_row(a.transpose(), -pb.ub[j] - gap);  // x_j ≥ ub_j + gap
+      return "row against the upper bound of x" + std::to_string(j);
+    }
+    case 3: {
+      if (pb.max_eq() < 2) return plant_infeasibility(rng, pb, 0, planted_first);
+      const int p = std::max(pb.p, 1);
+      if (pb.p == 0) {
+        pb.E.row(0).head(n) = random_row().transpose();
+        pb.f[0] = 0.0;
+      }
+      const int dst = std::min(p, pb.max_eq() - 1);
+      const int src = std::uniform_int_distribution<int>(0, dst - 1)(rng);
+      const double alpha = 0.5 + U(rng);
+      pb.E.row(dst).head(n) = alpha * pb.E.row(src).head(n);
+      pb.f[dst] = alpha * pb.f[src] + gap;
+      pb.p = dst + 1;
+      planted_first = -1;
+      return "inconsistent equalities, gap " + std::to_string(gap);
+    }
+    default: {
+      if (pb.max_eq() < 1 || pb.p >= pb.max_eq()) return plant_infeasibility(rng, pb, 1, planted_first);
+      const VecX a = random_row();
+      const double beta = N(rng);
+      pb.E.row(pb.p).head(n) = a.transpose();
+      pb.f[pb.p] = beta + gap;  // aᵀx = β + gap against aᵀx ≤ β
+      ++pb.p;
+      pb.add_row(a.transpose(), beta);
+      (void)x0;
+      return "equality against a row, gap " + std::to_string(gap);
+    }
+  }
+}
+
+}  // namespace vfix::test
