@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libnlopt-cxx-dev
   catch2 libyaml-cpp-dev nlohmann-json3-dev libbenchmark-dev
   gnuplot-nox
+  locales
 )
 # Fuzzing and sanitizer builds (issue 7) use clang-14 and its runtime.
 if [[ "${VFIX_WITH_FUZZ:-0}" == "1" ]]; then
@@ -21,7 +22,19 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# The kinematics tests load URDFs under a decimal-comma locale (de_DE.UTF-8); generate it
+# (from the `locales` package) if it is missing. Runs after the packages are in place.
+ensure_locale() {
+  if locale -a 2>/dev/null | grep -qi '^de_DE\.utf-\?8$'; then return 0; fi
+  echo "install-deps: generating the de_DE.UTF-8 locale"
+  local sudo_l=()
+  if [[ $(id -u) -ne 0 ]]; then sudo_l=(sudo); fi
+  "${sudo_l[@]}" localedef -i de_DE -f UTF-8 de_DE.UTF-8 ||
+    echo "install-deps: could not generate de_DE.UTF-8 (the locale test will be skipped)"
+}
+
 if [[ ${#missing[@]} -eq 0 ]]; then
+  ensure_locale
   echo "install-deps: all ${#packages[@]} packages present"
   exit 0
 fi
@@ -34,3 +47,4 @@ if ! "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
   "${sudo_cmd[@]}" apt-get update
   "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
 fi
+ensure_locale

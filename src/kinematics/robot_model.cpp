@@ -1,8 +1,8 @@
 #include "vfix/kinematics/robot_model.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <unordered_set>
 
@@ -26,6 +26,13 @@ namespace {
 
 std::string joint_ref(const Joint& j) { return "joint '" + j.name + "'"; }
 
+/// Shortest text that reads back as v, independent of the locale.
+std::string number(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
 void check_joint(const std::string& source, const Joint& j) {
   if (j.name.empty()) fail(source, "a joint has an empty name");
   if (!j.origin.matrix().allFinite())
@@ -43,15 +50,11 @@ void check_joint(const std::string& source, const Joint& j) {
     if (!std::isfinite(j.lower) || !std::isfinite(j.upper))
       fail(source, joint_ref(j) + ": limits must be finite for a " + std::string(to_string(j.type)) + " joint");
     if (j.lower > j.upper) {
-      std::ostringstream os;
-      os << joint_ref(j) << ": lower limit " << j.lower << " is above upper limit " << j.upper;
-      fail(source, os.str());
+      fail(source, joint_ref(j) + ": lower limit " + number(j.lower) + " is above upper limit " + number(j.upper));
     }
   }
   if (!std::isfinite(j.velocity) || j.velocity <= 0.0) {
-    std::ostringstream os;
-    os << joint_ref(j) << ": velocity limit must be a positive finite number, got " << j.velocity;
-    fail(source, os.str());
+    fail(source, joint_ref(j) + ": velocity limit must be a positive finite number, got " + number(j.velocity));
   }
 }
 

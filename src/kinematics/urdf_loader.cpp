@@ -3,6 +3,7 @@
 #include "vfix/kinematics/urdf.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -117,12 +118,11 @@ std::string type_name(int type) {
   }
 }
 
+/// Shortest text that reads back as v, independent of the locale ("0.2", not "0,2000…01").
 std::string number(double v) {
-  std::ostringstream os;
-  os.imbue(std::locale::classic());
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 Joint convert(const urdf::Joint& uj, const std::string& source) {
