@@ -42,7 +42,8 @@
 /// the last set-point, so the next cycle continues from where the robot is.
 ///
 /// The production type is `Controller` = BasicController<CycleSolver>; tests may instantiate
-/// it with any type that satisfies CycleLike.
+/// it with any type that satisfies CycleLike. Not thread-safe: one thread runs the cycles and
+/// calls the non-real-time functions between them.
 
 #include <algorithm>
 #include <chrono>

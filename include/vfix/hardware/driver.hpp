@@ -47,6 +47,8 @@ struct JointState {
   VecX position;  ///< measured joint positions [m or rad], size dof
   /// When the sample was measured [s], in the clock passed to read(). A sample is fresh when its
   /// timestamp is newer than the previous one; a stalled driver returns the old timestamp.
+  /// Timestamps must increase over the driver's whole life, across re-activation too: the
+  /// controller treats a sample that is not newer than the last fresh one as stale.
   double timestamp = -std::numeric_limits<double>::infinity();
 
   JointState() = default;
