@@ -33,6 +33,16 @@ constexpr std::string_view to_string(QpStatus s) noexcept {
 /// Which constraint an active-set entry or a conflict entry refers to.
 enum class ConstraintKind { inequality, equality, lower_bound, upper_bound };
 
+constexpr std::string_view to_string(ConstraintKind k) noexcept {
+  switch (k) {
+    case ConstraintKind::inequality: return "inequality";
+    case ConstraintKind::equality: return "equality";
+    case ConstraintKind::lower_bound: return "lower_bound";
+    case ConstraintKind::upper_bound: return "upper_bound";
+  }
+  return "unknown";
+}
+
 struct ActiveConstraint {
   ConstraintKind kind = ConstraintKind::inequality;
   int index = 0;  ///< row of A or E, or the variable of a bound
