@@ -9,6 +9,7 @@ robot:
 control:
   rate_hz: 1000
   solver: exact
+  input_weights: {position: 1.0, orientation: 1.0e-5}   # pivoting needs rotation: let it
 phases:
   - name: pivot
     duration: 8.0

@@ -28,7 +28,8 @@ robot:
 control:
   rate_hz: 1000                 # 1 kHz control cycle
   solver: exact                 # QP + cutting planes: the nonlinear tolerances hold
-  input_weights: {position: 1.0, orientation: 0.01}
+  input_weights: {position: 1.0, orientation: 1.0e-5}   # [1/m², 1/rad²]: pivoting about the port
+                                # needs rotation; a small weight lets the tip follow the hand
 driver:
   kind: loopback                # ideal: each command is the next state
   seed: 1
@@ -73,7 +74,7 @@ phases:
       - {type: sphere, label: eye, center: [0.015393, -0.698, -0.024713], radius: 0.012,
          mode: inside, offset: 0.0001, epsilon: 1.0e-5}
       - {type: plane, label: standoff, point: [0.0133435, -0.698, -0.0363342],
-         normal: [-0.173648178, 0, -0.984807753], side: below, epsilon: 5.0e-6}
+         normal: [-0.173648178, 0, -0.984807753], side: below, epsilon: 1.0e-6}
     input: {kind: toward, target: [0.013309, -0.698, -0.036531], speed: 0.0005}
   # 5. Hold at the vein for 10 s (the clinical hold is 180–600 s) with 150 µm RMS hand tremor
   #    at 10 Hz (physiological tremor 50–200 µm RMS, peak 6–12 Hz, PMC3989364) in the input:
@@ -86,7 +87,7 @@ phases:
       - {type: sphere, label: eye, center: [0.015393, -0.698, -0.024713], radius: 0.012,
          mode: inside, offset: 0.0001, epsilon: 1.0e-5}
       - {type: plane, label: standoff, point: [0.0133435, -0.698, -0.0363342],
-         normal: [-0.173648178, 0, -0.984807753], side: below, epsilon: 5.0e-6}
+         normal: [-0.173648178, 0, -0.984807753], side: below, epsilon: 1.0e-6}
     input:
       kind: hold
       tremor: {amplitude: 1.5e-4, frequency: 10.0, seed: 1}
