@@ -95,15 +95,20 @@ struct NloptSqp::Impl {
     const NormConstraint& c = norms[static_cast<std::size_t>(j)];
     const int k = c.dim;
     Eigen::Map<const VecX> xm(x, n);
-    Vec3 v = Vec3::Zero();
-    v.head(k) = c.a.head(k) + c.B.topLeftCorner(k, n) * xm;
+    // Written over the k rows in use with plain loops (rows ≥ k of B may hold anything).
+    double v[3] = {0.0, 0.0, 0.0}, vv = 0.0;
+    for (int i = 0; i < k; ++i) {
+      v[i] = c.a[i] + c.B.row(i).head(n).dot(xm);
+      vv += v[i] * v[i];
+    }
     const double s = norm_scale(c);
     const double sign = c.sense == NormSense::greater_equal ? -1.0 : 1.0;
     if (grad) {
       Eigen::Map<VecX> gm(grad, n);
-      gm = (2.0 * sign / s) * (c.B.topLeftCorner(k, n).transpose() * v.head(k));
+      gm.setZero();
+      for (int i = 0; i < k; ++i) gm += (2.0 * sign * v[i] / s) * c.B.row(i).head(n).transpose();
     }
-    return sign * (v.head(k).squaredNorm() - c.radius * c.radius) / s;
+    return sign * (vv - c.radius * c.radius) / s;
   }
 
   static double objective(unsigned n, const double* x, double* grad, void* data) {
@@ -154,10 +159,10 @@ struct NloptSqp::Impl {
       if (std::isnan(lo) || std::isnan(hi) || lo == inf || hi == -inf || lo > hi) return false;
     }
     for (const NormConstraint& c : nc) {
-      if (c.dim < 1 || c.dim > 3 || c.B.cols() < n || !(c.radius >= 0.0) ||
-          !std::isfinite(c.radius) || !c.a.head(c.dim).allFinite() ||
-          !c.B.topLeftCorner(c.dim, n).allFinite())
+      if (c.dim < 1 || c.dim > 3 || c.B.cols() < n || !(c.radius >= 0.0) || !std::isfinite(c.radius))
         return false;
+      for (int i = 0; i < c.dim; ++i)
+        if (!std::isfinite(c.a[i]) || !c.B.row(i).head(n).allFinite()) return false;
     }
     return true;
   }
@@ -217,10 +222,14 @@ struct NloptSqp::Impl {
       const bool active = c.sense == NormSense::equal ? true : h >= -tol;
       if (!active) continue;
       // Gradient of ‖v‖ (≤ sense; flipped for ≥): Bᵀv/‖v‖.
-      Vec3 v = Vec3::Zero();
-      v.head(c.dim) = c.a.head(c.dim) + c.B.topLeftCorner(c.dim, n) * x;
-      const double nv = std::max(v.head(c.dim).norm(), 1e-300);
-      VecX grad = c.B.topLeftCorner(c.dim, n).transpose() * v.head(c.dim) / nv;
+      VecX grad = VecX::Zero(n);
+      double vv = 0.0;
+      for (int i = 0; i < c.dim; ++i) {
+        const double vi = c.a[i] + c.B.row(i).head(n).dot(x);
+        vv += vi * vi;
+        grad += vi * c.B.row(i).head(n).transpose();
+      }
+      grad /= std::max(std::sqrt(vv), 1e-300);
       if (c.sense == NormSense::greater_equal) grad = -grad;
       result.active.push_back({ConstraintKind::inequality, p.m + j});
       normals.push_back(grad);

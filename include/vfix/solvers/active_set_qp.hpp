@@ -135,6 +135,7 @@ class ActiveSetQp {
   double load_normal(const QpProblem& pb, const ActiveConstraint& ac) noexcept;
   bool valid_entry(const QpProblem& pb, const ActiveConstraint& ac) const noexcept;
   std::uint8_t& flag(const ActiveConstraint& ac) noexcept;
+  void compute_d() noexcept;     // d = Jᵀc
   void compute_step() noexcept;  // d = Jᵀc, z = J₂d₂, r = R⁻¹d₁
   void add_to_factorization() noexcept;
   void drop(int l) noexcept;
@@ -164,6 +165,8 @@ class ActiveSetQp {
   double rho_ = 0.0;          // regularization in the factorization (0: none)
   double scale_ = 1.0;        // max(1, max Hᵢᵢ)
   int q_ = 0;                 // active constraints
+  int unit_var_ = -1;         // c_ = unit_sign_·e_k for a bound k (set by load_normal)
+  double unit_sign_ = 1.0;
   int iterations_ = 0;
 
   MatX J0_;   // L⁻ᵀ (upper triangular), kept for reuse
@@ -375,6 +378,7 @@ inline bool ActiveSetQp::valid_entry(const QpProblem& pb, const ActiveConstraint
 
 inline double ActiveSetQp::load_normal(const QpProblem& pb, const ActiveConstraint& ac) noexcept {
   const int n = n_;
+  unit_var_ = -1;
   switch (ac.kind) {
     case ConstraintKind::inequality:
       c_.head(n) = -pb.A.row(ac.index).head(n).transpose();
@@ -385,18 +389,30 @@ inline double ActiveSetQp::load_normal(const QpProblem& pb, const ActiveConstrai
     case ConstraintKind::lower_bound:
       c_.head(n).setZero();
       c_[ac.index] = 1.0;
+      unit_var_ = ac.index;
+      unit_sign_ = 1.0;
       return pb.lb[ac.index];
     case ConstraintKind::upper_bound:
       c_.head(n).setZero();
       c_[ac.index] = -1.0;
+      unit_var_ = ac.index;
+      unit_sign_ = -1.0;
       return -pb.ub[ac.index];
   }
   return 0.0;
 }
 
+inline void ActiveSetQp::compute_d() noexcept {
+  const int n = n_;
+  if (unit_var_ >= 0)  // a bound: c = ±e_k, so Jᵀc is a row of J
+    d_.head(n) = unit_sign_ * J_.row(unit_var_).head(n).transpose();
+  else
+    d_.head(n).noalias() = J_.topLeftCorner(n, n).transpose() * c_.head(n);
+}
+
 inline void ActiveSetQp::compute_step() noexcept {
   const int n = n_, q = q_;
-  d_.head(n).noalias() = J_.topLeftCorner(n, n).transpose() * c_.head(n);
+  compute_d();
   if (q < n)
     z_.head(n).noalias() = J_.block(0, q, n, n - q) * d_.segment(q, n - q);
   else
@@ -562,7 +578,7 @@ inline ActiveSetQp::Outcome ActiveSetQp::add_working_set(const QpProblem& pb,
     if (q_ >= n) break;
     if (ac.kind == ConstraintKind::equality || !valid_entry(pb, ac) || flag(ac)) continue;
     load_normal(pb, ac);
-    compute_step();
+    compute_d();
     const double zz = d_.segment(q_, n - q_).squaredNorm();
     const double dd = d_.head(n).squaredNorm();
     if (zz <= dep2 * dd) continue;
