@@ -110,6 +110,7 @@ void check_config(const CycleConfig& c) {
   if (!std::isfinite(c.recovery_min_progress) || c.recovery_min_progress < 0.0 || c.recovery_min_progress > 1.0)
     bad("recovery_min_progress", "a fraction in [0, 1]", c.recovery_min_progress);
   if (c.max_rounds < 1) bad("max_rounds", "an integer >= 1", c.max_rounds);
+  if (c.verify_corrections < 0) bad("verify_corrections", "an integer >= 0", c.verify_corrections);
   if (!std::isfinite(c.qp_feasibility_tolerance) || c.qp_feasibility_tolerance <= 0.0)
     bad("qp_feasibility_tolerance", "a finite number > 0", c.qp_feasibility_tolerance);
   if (!std::isfinite(c.nlopt_xtol_rel) || c.nlopt_xtol_rel <= 0.0)
@@ -182,7 +183,10 @@ struct CycleSolver::Impl {
   void collect_conflict(const QpResult& r) noexcept;
   void add_conflict(int who) noexcept;
   CycleStatus solve_qp_modes() noexcept;
+  CycleStatus resolve_qp() noexcept;
   CycleStatus verify(const Eigen::Ref<const VecX>& q) noexcept;
+  bool tighten(int fixture, double excess) noexcept;
+  double excess = 0.0;  // verification: how far the failing fixture is beyond its threshold
   void hold(CycleStatus s) noexcept;
   const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& in) noexcept;
 };
@@ -985,6 +989,20 @@ CycleStatus CycleSolver::Impl::solve_qp_modes() noexcept {
   return CycleStatus::ok;
 }
 
+CycleStatus CycleSolver::Impl::resolve_qp() noexcept {
+  // The main problem again with the current plan (after tighten()), warm from this cycle.
+  const LoopOutcome out = run_loop(qp, true);
+  if (out == LoopOutcome::infeasible) {
+    collect_conflict(solver.result());
+    return CycleStatus::infeasible;
+  }
+  if (out == LoopOutcome::failure || solver.result().status != QpStatus::solved) return CycleStatus::solver_failure;
+  dq = solver.result().x;
+  res.rows = qp.m;
+  remember(solver.result());
+  return CycleStatus::ok;
+}
+
 CycleStatus CycleSolver::Impl::verify(const Eigen::Ref<const VecX>& q) noexcept {
   if (!dq.allFinite()) return CycleStatus::solver_failure;
   // Limits: increment limits, and position limits (or not worse when already outside).
@@ -1013,14 +1031,75 @@ CycleStatus CycleSolver::Impl::verify(const Eigen::Ref<const VecX>& q) noexcept 
     double allow = 0.0;
     for (int b = first_block[f]; b < first_block[f + 1]; ++b)
       allow = std::max(allow, plan[static_cast<std::size_t>(b)].allowance);
-    const double slack = cfg.verify_tolerance + cfg.second_order_tolerance;
+    // Accepted: within the threshold (what the form allows + verification and second-order
+    // slack), or — for a fixture that was violated beyond it — not worse than before.
+    const double threshold = allow + cfg.verify_tolerance + cfg.second_order_tolerance;
     const double before = res.residuals_before[f];
-    if (!std::isfinite(t) || t > std::max(allow, before) + slack) {
+    const double limit = std::max(threshold, before);
+    if (!std::isfinite(t) || t > limit) {
       res.failed_fixture = static_cast<int>(f);
+      excess = std::isfinite(t) ? t - limit : kInf;
       return CycleStatus::verification_failed;
     }
   }
   return CycleStatus::ok;
+}
+
+bool CycleSolver::Impl::tighten(int f, double by) noexcept {
+  // The step's linear prediction v = a + BΔq was within the form, the true residual is not:
+  // the second-order terms. Move the failing fixture's bounds inside the predicted value by
+  // twice the measured excess plus half the verification slack, so that the re-solve cuts
+  // the old step off and a similar second-order error lands inside the threshold. Blocks far
+  // from their bounds (prediction below 90 % of the radius) are left alone, unless all are.
+  if (!(by < kInf)) return false;
+  const double delta = 2.0 * by + 0.5 * (cfg.verify_tolerance + cfg.second_order_tolerance);
+  const std::size_t fi = static_cast<std::size_t>(f);
+  bool any = false;
+  for (int pass = 0; pass < 2 && !any; ++pass) {
+    for (int b = first_block[fi]; b < first_block[fi + 1]; ++b) {
+      BlockPlan& p = plan[static_cast<std::size_t>(b)];
+      if (!p.hard || p.treat == Treat::none) continue;
+      const ConstraintBlock& blk = blocks[static_cast<std::size_t>(b)];
+      const Vec3 v = block_value(b, dq);
+      if (blk.shape == BlockShape::shell && p.inner_eff > 0.0) {
+        const double inner_gap = p.u.dot(v) - p.inner_eff;
+        if (inner_gap < p.r_eff - norm_k(v, blk.dim)) {  // nearer the inner side
+          const double in_new = std::max(p.inner_eff, p.u.dot(v)) + delta;
+          if (in_new < p.r_eff) {
+            p.inner_eff = in_new;
+            any = true;
+          }
+          continue;
+        }
+      }
+      double pred;  // the predicted value in the metric the rows bound
+      if (p.treat == Treat::facets) {
+        pred = -kInf;
+        const auto& N = blk.facets->directions;
+        for (int j = 0; j < N.cols(); ++j) {
+          double d = 0.0;
+          for (int i = 0; i < blk.dim; ++i) d += N(i, j) * v[i];
+          pred = std::max(pred, d);
+        }
+      } else {
+        pred = block_metric(b, v);
+      }
+      const double bound = p.treat == Treat::facets ? p.r_rows : p.r_eff;
+      if (pass == 0 && pred < 0.9 * bound) continue;
+      const double b_new = std::min(bound, pred) - delta;
+      const bool signed_bound = blk.shape == BlockShape::halfspace;
+      if (!signed_bound && b_new <= 0.0) continue;
+      if (p.treat == Treat::facets) {
+        p.r_eff = p.r_rows > 0.0 ? p.r_eff * (b_new / p.r_rows) : b_new;
+        p.r_rows = b_new;
+      } else {
+        p.r_eff = b_new;
+        p.r_rows = b_new;
+      }
+      any = true;
+    }
+  }
+  return any;
 }
 
 void CycleSolver::Impl::hold(CycleStatus s) noexcept {
@@ -1035,6 +1114,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   res.qp_iterations = 0;
   res.rounds = 0;
   res.solves = 0;
+  res.corrections = 0;
   res.rows = 0;
   res.recovering = false;
   res.failed_fixture = kJointLimits;
@@ -1074,6 +1154,14 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     return res;
   }
   st = verify(q);
+  for (int c = 0; st == CycleStatus::verification_failed && res.failed_fixture >= 0 && c < cfg.verify_corrections; ++c) {
+    if (!tighten(res.failed_fixture, excess)) break;
+    ++res.corrections;
+    st = cfg.mode == SolveMode::nonlinear ? CycleStatus::solver_failure : resolve_qp();
+    res.solve_time_s = std::chrono::duration<double>(solve_time).count();
+    if (st != CycleStatus::ok) break;
+    st = verify(q);
+  }
   if (st != CycleStatus::ok) {
     hold(st);
     return res;

@@ -74,6 +74,10 @@ struct CycleConfig {
   /// A violated hard fixture that, with the other hard fixtures kept, can be brought back by
   /// less than this fraction of its required per-cycle rate is a conflict [-].
   double recovery_min_progress = 0.1;
+  /// When a hard fixture fails verification only because of second-order terms, the
+  /// fixture's blocks are tightened by the measured excess and the cycle re-solved, at most
+  /// this many times, before the cycle holds with verification_failed.
+  int verify_corrections = 2;
   /// Cap on constraint-generation rounds (QP resumes) per solve, all row kinds together.
   int max_rounds = 200;
   /// Absolute feasibility tolerance of the QP rows and bounds [m or rad].
@@ -104,6 +108,7 @@ struct CycleResult {
   int failed_fixture = kJointLimits;
   int rows = 0;                             ///< QP rows in use at the end of the solve
   int solves = 0;                           ///< QP/SQP solver calls this cycle (resumes included)
+  int corrections = 0;                      ///< verification corrections (re-solves) this cycle
   bool recovering = false;                  ///< some hard fixture was violated at q
   QpStatus qp_status = QpStatus::not_run;   ///< outcome of the last QP (or SQP) solve this cycle
   std::vector<double> residuals_before;     ///< per fixture, true residual at q
