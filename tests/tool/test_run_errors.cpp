@@ -173,6 +173,10 @@ std::vector<Case> cases() {
       {"  urdf: " + urdf() + "\n", "  urdf: no_such_robot.urdf\n", "robot.urdf: file not found:"},
       {"  tip: tool_tip\n", "  tip: no_such_link\n", "robot: "},
       {kHold, "      kind: file\n      path: no_such_input.csv\n", "phases[0].input.path: "},
+      // a model that fails validation names the joint
+      {"  urdf: " + urdf() + "\n  tip: tool_tip\n  q0: {j4: -0.1}\n",
+       "  urdf: " + std::string(VFIX_SOURCE_DIR) + "/tests/data/urdf/lower_above_upper.urdf\n  tip: forearm\n",
+       "robot: " + std::string(VFIX_SOURCE_DIR) + "/tests/data/urdf/lower_above_upper.urdf: joint 'elbow': lower limit"},
       // YAML itself
       {"    fixtures:\n      - type: dot\n", "    fixtures:\n      - type: dot\n     - ]\n", "invalid YAML at line"},
   };
@@ -254,6 +258,13 @@ TEST_CASE("vfix run: bad files and arguments") {
     const auto r = run_tool({"run", path.string()});
     CHECK(r.exit_code == 2);
     CHECK(r.err == "vfix run: " + path.string() + ": phases: expected a non-empty list of phases, got an empty list\n");
+  }
+  SECTION("unwritable --out") {
+    const auto path = vfix::test::temp_dir() / "base_for_out.yaml";
+    vfix::test::write_text(path, base_scenario());
+    const auto r = run_tool({"run", path.string(), "--out", "/no/such/dir/traj.csv"});
+    CHECK(r.exit_code == 2);
+    CHECK(r.err == "vfix run: --out: cannot write '/no/such/dir/traj.csv'\n");
   }
   SECTION("no scenario, two scenarios, unknown option") {
     CHECK(run_tool({"run"}).exit_code == 2);

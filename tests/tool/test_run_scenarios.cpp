@@ -346,3 +346,29 @@ TEST_CASE("vfix run: a file input is replayed increment by increment") {
   CHECK((csv.vec(299, "tip_") - start - sum).norm() < 1e-7);
   CHECK((csv.vec(399, "tip_") - csv.vec(299, "tip_")).norm() < 1e-9);  // zero after the last row
 }
+
+TEST_CASE("vfix run: default labels name the residual columns; a label shared by phases is one column") {
+  const auto yaml = vfix::test::temp_dir() / "labels.yaml";
+  vfix::test::write_text(yaml, "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
+                                   "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\n"
+                                   "phases:\n"
+                                   "  - name: a\n    duration: 0.005\n    fixtures:\n"
+                                   "      - {type: dot, point: [0, -0.699, -0.015], epsilon: 1.0e-4}\n"
+                                   "      - {type: dot, point: [0, -0.699, -0.0151], epsilon: 1.0e-3}\n"
+                                   "      - {type: line, point: [0, -0.699, 0], direction: [0, 0, 1], epsilon: 1.0e-4}\n"
+                                   "  - name: b\n    duration: 0.005\n    fixtures:\n"
+                                   "      - {type: line, point: [0, -0.699, 0], direction: [0, 0, 1], epsilon: 1.0e-4}\n");
+  const auto out = vfix::test::temp_dir() / "labels.csv";
+  const auto r = run_tool({"run", yaml.string(), "--out", out.string(), "--quiet"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const Csv csv(vfix::test::read_text(out));
+  CHECK(csv.has("res_dot_0"));
+  CHECK(csv.has("res_dot_1"));
+  CHECK(csv.has("res_line"));
+  CHECK(std::count_if(csv.header.begin(), csv.header.end(), [](const std::string& h) { return h.rfind("res_", 0) == 0; }) == 3);
+  REQUIRE(csv.rows.size() == 10);
+  CHECK(csv.cell(7, "res_dot_0").empty());   // phase b has no dots
+  CHECK(!csv.cell(7, "res_line").empty());   // the line continues
+  CHECK(csv.num(0, "res_dot_1") == Approx((csv.vec(0, "tip_") - Vec3(0, -0.699, -0.0151)).norm() - 1e-3).margin(1e-12));
+}
