@@ -139,7 +139,7 @@ TEST_CASE("vfix qp: solves a valid file with either solver") {
     CHECK(out["iterations"].get<int>() >= 1);
     REQUIRE(out["active"].size() == 1);
     CHECK(out["active"][0]["kind"] == "inequality");
-    CHECK(out["active"][0]["index"] == 0);
+    CHECK(out["active"][0]["index"] == 1);  // −x + 2y ≤ 2
     CHECK(out["active"][0]["multiplier"].get<double>() == Approx(0.8).margin(1e-6));
   }
   // Default solver, and an infeasible problem: exit 0, status infeasible, the conflict.
