@@ -161,14 +161,15 @@ RobotModel random_chain(int dof, std::uint64_t seed) {
   std::vector<Joint> chain;
   for (int i = 0; i < dof; ++i) {
     Joint j;
-    // (appending, not operator+: GCC 12 warns -Wrestrict on "literal" + std::string)
-    j.name = "j";
-    j.name += std::to_string(i + 1);
+    // snprintf, not std::string concatenation: GCC 12 warns falsely (-Wrestrict, PR105329).
+    char name[32];
+    std::snprintf(name, sizeof name, "j%d", i + 1);
+    j.name = name;
     j.type = JointType::revolute;
-    j.parent_link = "l";
-    j.parent_link += std::to_string(i);
-    j.child_link = "l";
-    j.child_link += std::to_string(i + 1);
+    std::snprintf(name, sizeof name, "l%d", i);
+    j.parent_link = name;
+    std::snprintf(name, sizeof name, "l%d", i + 1);
+    j.child_link = name;
     j.origin = Pose::Identity();
     j.origin.translation() = Vec3(0.02 * U(rng), 0.02 * U(rng), 0.05);
     j.origin.linear() = Eigen::AngleAxisd(0.5 * U(rng), Vec3(U(rng), U(rng), U(rng)).normalized()).toRotationMatrix();
