@@ -403,19 +403,24 @@ int cmd_run(const ArgList& args) {
   const TimingStats solve = ctl->solve_times().stats();
   const TimingStats whole = ctl->cycle_times().stats();
   const ControllerCounters& cnt = ctl->counters();
-  std::int64_t violations = 0;
-  for (const auto& ps : summaries) violations += ps.hard_violations;
+  std::int64_t violations = 0, solver_failures = 0;
+  for (const auto& ps : summaries) {
+    violations += ps.hard_violations;
+    for (const char* st : {"solver_failure", "verification_failed"})
+      if (auto it = ps.status_counts.find(st); it != ps.status_counts.end()) solver_failures += it->second;
+  }
   const bool completed = cnt.cycles == total;
 
   if (json) {
     nlohmann::json j;
-    j["ok"] = completed && violations == 0;
+    j["ok"] = completed && violations == 0 && solver_failures == 0;
     j["completed"] = completed;
     j["scenario"] = s.file;
     j["cycles"] = cnt.cycles;
     j["duration_s"] = static_cast<double>(total) * dt;
     j["rate_hz"] = s.control.rate_hz;
     j["hard_violations"] = violations;
+    j["solver_failures"] = solver_failures;
     nlohmann::json phases = nlohmann::json::array();
     for (const auto& ps : summaries) {
       nlohmann::json pj;
@@ -481,6 +486,9 @@ int cmd_run(const ArgList& args) {
   }
   std::printf("hard-fixture violations that grew: %lld%s\n", static_cast<long long>(violations),
               violations == 0 ? " (every hard fixture held or was being recovered)" : "");
+  if (solver_failures > 0)
+    std::printf("cycles the solver could not solve or verify (held still): %lld\n",
+                static_cast<long long>(solver_failures));
   std::printf("solve time  [µs]: median %.2f  p99 %.2f  p99.9 %.2f  max %.2f\n", solve.median * 1e6, solve.p99 * 1e6,
               solve.p999 * 1e6, solve.max * 1e6);
   std::printf("cycle time  [µs]: median %.2f  p99 %.2f  p99.9 %.2f  max %.2f\n", whole.median * 1e6, whole.p99 * 1e6,
