@@ -12,6 +12,7 @@
 #include <string>
 
 #include "vfix/solvers/active_set_qp.hpp"
+#include "vfix/solvers/nlopt_sqp.hpp"
 
 namespace vfix {
 
@@ -155,6 +156,13 @@ struct CycleSolver::Impl {
   std::vector<ActiveConstraint> warm;
   bool last_used_recovery = false;
 
+  // Nonlinear mode: SLSQP on the norms (and the scalar rows), see solve_nonlinear().
+  std::unique_ptr<NloptSqp> sqp;
+  QpProblem nl;
+  std::vector<NormConstraint> norms;
+  int norm_count = 0;
+  VecX x0;
+
   VecX q_next, dq, x_rec;
   CycleResult res;
   Clock::duration solve_time{};
@@ -184,6 +192,9 @@ struct CycleSolver::Impl {
   void add_conflict(int who) noexcept;
   CycleStatus solve_qp_modes() noexcept;
   CycleStatus resolve_qp() noexcept;
+  void build_nonlinear() noexcept;
+  QpStatus run_sqp(const VecX* start) noexcept;
+  CycleStatus solve_nonlinear() noexcept;
   CycleStatus verify(const Eigen::Ref<const VecX>& q) noexcept;
   bool tighten(int fixture, double excess) noexcept;
   double excess = 0.0;  // verification: how far the failing fixture is beyond its threshold
@@ -270,6 +281,21 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
   memory.reserve(static_cast<std::size_t>(max_rows));
   memory_bounds.reserve(static_cast<std::size_t>(2 * n));
   warm.reserve(static_cast<std::size_t>(max_rows + 2 * n));
+  if (cfg.mode == SolveMode::nonlinear) {
+    const int rows = 2 * static_cast<int>(hard.size()) + cfg.exact_max_rounds + 2;
+    const int max_norms = std::max(1, 2 * static_cast<int>(hard.size()));
+    NloptSettings ns;
+    ns.max_evaluations = cfg.nlopt_max_evaluations;
+    ns.xtol_rel = cfg.nlopt_xtol_rel;
+    ns.constraint_tolerance = 1e-12;
+    ns.feasibility_tolerance = 1e-10;
+    sqp = std::make_unique<NloptSqp>(n, rows, max_norms, ns);
+    nl.reserve(n, rows);
+    NormConstraint proto;
+    proto.B = Matrix3X::Zero(3, n);
+    norms.assign(static_cast<std::size_t>(max_norms), proto);
+  }
+  x0 = VecX::Zero(n);
   q_next = VecX::Zero(n);
   dq = VecX::Zero(n);
   x_rec = VecX::Zero(n);
@@ -991,6 +1017,12 @@ CycleStatus CycleSolver::Impl::solve_qp_modes() noexcept {
 
 CycleStatus CycleSolver::Impl::resolve_qp() noexcept {
   // The main problem again with the current plan (after tighten()), warm from this cycle.
+  qp.n = n;
+  qp.p = 0;
+  qp.H.topLeftCorner(n, n) = H_main;
+  qp.g.head(n) = g_main;
+  qp.lb.head(n) = lb;
+  qp.ub.head(n) = ub;
   const LoopOutcome out = run_loop(qp, true);
   if (out == LoopOutcome::infeasible) {
     collect_conflict(solver.result());
@@ -1000,6 +1032,96 @@ CycleStatus CycleSolver::Impl::resolve_qp() noexcept {
   dq = solver.result().x;
   res.rows = qp.m;
   remember(solver.result());
+  return CycleStatus::ok;
+}
+
+void CycleSolver::Impl::build_nonlinear() noexcept {
+  // Objective and bounds of the cycle; every ball (and a shell's outer side) as the norm
+  // ‖a + BΔq‖ ≤ r_eff, a shell's inner side as ‖a + BΔq‖ ≥ inner_eff, scalar blocks as rows.
+  nl.n = n;
+  nl.m = 0;
+  nl.p = 0;
+  nl.H.topLeftCorner(n, n) = H_main;
+  nl.g.head(n) = g_main;
+  nl.lb.head(n) = lb;
+  nl.ub.head(n) = ub;
+  norm_count = 0;
+  for (int b : hard) {
+    const ConstraintBlock& blk = blocks[static_cast<std::size_t>(b)];
+    const BlockPlan& p = plan[static_cast<std::size_t>(b)];
+    auto add_norm = [&](double radius, NormSense sense) {
+      NormConstraint& c = norms[static_cast<std::size_t>(norm_count++)];
+      c.dim = blk.dim;
+      c.a = blk.a;
+      c.B = blk.B;  // same size: no allocation
+      c.radius = std::max(radius, 0.0);
+      c.sense = sense;
+    };
+    switch (blk.shape) {
+      case BlockShape::ball: add_norm(p.r_eff, NormSense::less_equal); break;
+      case BlockShape::shell:
+        add_norm(p.r_eff, NormSense::less_equal);
+        if (p.inner_eff > 0.0) add_norm(p.inner_eff, NormSense::greater_equal);
+        break;
+      case BlockShape::halfspace:
+      case BlockShape::slab:
+        for (int sign : {1, -1}) {
+          if (sign < 0 && blk.shape == BlockShape::halfspace) break;
+          const int m = nl.m++;
+          for (int j = 0; j < n; ++j) nl.A(m, j) = sign * blk.B(0, j);
+          nl.b[m] = p.r_eff - sign * blk.a[0];
+        }
+        break;
+    }
+  }
+}
+
+QpStatus CycleSolver::Impl::run_sqp(const VecX* start) noexcept {
+  // SLSQP, then tangent cuts of the ‖Δq‖ bound (SLSQP's norms are k ≤ 3 dimensional).
+  const VecX* from = start;
+  for (int round = 0;; ++round) {
+    const auto t0 = Clock::now();
+    const QpResult& r = sqp->solve(nl, std::span<const NormConstraint>(norms.data(), static_cast<std::size_t>(norm_count)), from);
+    timed(r, t0);
+    if (r.status != QpStatus::solved) return r.status;
+    dq = r.x;
+    const double nx = dq.norm();
+    if (step_norm <= 0.0 || nx <= step_norm * (1.0 + cfg.exact_tolerance) || round >= cfg.exact_max_rounds ||
+        nl.m >= nl.max_rows())
+      return QpStatus::solved;
+    const int m = nl.m++;
+    for (int j = 0; j < n; ++j) nl.A(m, j) = dq[j] / nx;
+    nl.b[m] = step_norm;
+    x0 = dq * (step_norm / nx);
+    from = &x0;
+    ++res.rounds;
+  }
+}
+
+CycleStatus CycleSolver::Impl::solve_nonlinear() noexcept {
+  bool any_recovering = false;
+  for (int b : hard) {
+    BlockPlan& p = plan[static_cast<std::size_t>(b)];
+    any_recovering = any_recovering || p.recovering || p.inner_recovering;
+    p.allowance += 1e-10;  // SLSQP's feasibility test on the norms
+  }
+  res.recovering = any_recovering;
+  const bool stage_a = any_recovering && last_used_recovery;
+  if (stage_a && !recovery_bounds_only()) return CycleStatus::solver_failure;
+  build_nonlinear();
+  if (run_sqp(nullptr) == QpStatus::solved) {
+    last_used_recovery = stage_a;
+    return CycleStatus::ok;
+  }
+  // SLSQP did not solve: classify with the exact form (cutting planes on the same norms),
+  // which also runs the recovery stages and names conflicts; then SLSQP again from the
+  // exact-form solution with the radii that made the problem feasible, falling back to that
+  // solution (within the cutting-plane tolerance of the norms) if SLSQP still fails.
+  const CycleStatus st = solve_qp_modes();
+  if (st != CycleStatus::ok) return st;
+  x0 = dq;
+  build_nonlinear();
+  if (run_sqp(&x0) != QpStatus::solved) dq = x0;
   return CycleStatus::ok;
 }
 
@@ -1146,7 +1268,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   switch (cfg.mode) {
     case SolveMode::linear:
     case SolveMode::exact: st = solve_qp_modes(); break;
-    case SolveMode::nonlinear: st = CycleStatus::solver_failure; break;  // TODO: SQP backend
+    case SolveMode::nonlinear: st = solve_nonlinear(); break;
   }
   res.solve_time_s = std::chrono::duration<double>(solve_time).count();
   if (st != CycleStatus::ok) {
@@ -1157,7 +1279,13 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   for (int c = 0; st == CycleStatus::verification_failed && res.failed_fixture >= 0 && c < cfg.verify_corrections; ++c) {
     if (!tighten(res.failed_fixture, excess)) break;
     ++res.corrections;
-    st = cfg.mode == SolveMode::nonlinear ? CycleStatus::solver_failure : resolve_qp();
+    if (cfg.mode == SolveMode::nonlinear) {
+      x0 = dq;
+      build_nonlinear();
+      st = run_sqp(&x0) == QpStatus::solved ? CycleStatus::ok : resolve_qp();
+    } else {
+      st = resolve_qp();
+    }
     res.solve_time_s = std::chrono::duration<double>(solve_time).count();
     if (st != CycleStatus::ok) break;
     st = verify(q);

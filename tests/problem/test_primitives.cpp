@@ -41,7 +41,7 @@ TEST_CASE("primitive battery: a satisfied hard fixture stays within its toleranc
   std::mt19937_64 rng(vfix::test::seed());
   const int count = vfix::test::count(12);
   const auto cases = robots();
-  const SolveMode modes[] = {SolveMode::linear, SolveMode::exact};
+  const SolveMode modes[] = {SolveMode::linear, SolveMode::exact, SolveMode::nonlinear};
   long cycles = 0, corrections = 0;
   for (const RobotCase& rc : cases) {
     for (Prim prim : kAllPrims) {
