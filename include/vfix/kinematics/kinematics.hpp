@@ -35,7 +35,9 @@ class KinematicsWorkspace {
   std::vector<Vec3> joint_origins_;
 };
 
-/// Poses of every link of the chain for the joint positions q (size dof()), in the base frame.
+/// Poses of every link of the chain for the joint positions q (size dof(), [rad or m], chain
+/// order), in the base frame; also the joint axes for point_jacobian. Real-time: noexcept, no
+/// allocation. @pre `ws` was built from `model`; q.size() == model.dof() (debug assert).
 inline void forward_kinematics(const RobotModel& model, KinematicsWorkspace& ws,
                                const Eigen::Ref<const VecX>& q) noexcept {
   assert(q.size() == model.dof());
@@ -62,14 +64,18 @@ inline void forward_kinematics(const RobotModel& model, KinematicsWorkspace& ws,
   }
 }
 
-/// Base-frame position of a point given in the frame of link `link`.
+/// Base-frame position [m] of a point given in the frame of link `link` (index into
+/// RobotModel::links()), after forward_kinematics. Real-time.
 inline Vec3 point_position(const KinematicsWorkspace& ws, int link, const Vec3& point_in_link) noexcept {
   return ws.link_pose(link) * point_in_link;
 }
 
-/// 6×dof geometric Jacobian of a point fixed to link `link` (given in that link's frame), in the
-/// base frame: linear velocity rows first, then angular velocity. Analytic, from the joint axes
-/// of the last forward_kinematics call. `jacobian` must be 6×dof.
+/// 6×dof geometric Jacobian of a point fixed to link `link` (given in that link's frame [m]), in
+/// the base frame: linear velocity rows first [m/rad or m/m], then angular velocity [rad/rad or
+/// 0], so that [ṗ; ω] = J q̇ — the J_i of the paper's Eq. (1) (Δx_i = J_i Δq). Revolute column
+/// [z_k × (p − o_k); z_k], prismatic [z_k; 0]; columns of joints downstream of `link` are zero.
+/// Analytic, from the joint axes of the last forward_kinematics call. Real-time: noexcept, no
+/// allocation. @pre `jacobian` is 6×dof (debug assert).
 inline void point_jacobian(const RobotModel& model, const KinematicsWorkspace& ws, int link,
                            const Vec3& point_in_link, Eigen::Ref<Matrix6X> jacobian) noexcept {
   assert(jacobian.cols() == model.dof());
