@@ -289,29 +289,35 @@ inline bool ActiveSetQp::validate(const QpProblem& pb) noexcept {
 }
 
 inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale) noexcept {
-  // H + ρI = LLᵀ from the lower triangle (L kept in J_ as scratch), then J0 = L⁻ᵀ.
+  // H + ρI = LLᵀ from the lower triangle (L kept in J_ as scratch), column by column with
+  // contiguous axpys; then J0 = L⁻ᵀ by solving Lᵀ J0 = I, one column at a time.
   const int n = pb.n;
-  auto L = J_.topLeftCorner(n, n);
+  const double tiny = settings_.definiteness_tolerance * scale;
   for (int j = 0; j < n; ++j) {
-    double diag = pb.H(j, j) + rho;
-    for (int k = 0; k < j; ++k) diag -= L(j, k) * L(j, k);
-    if (!(diag > settings_.definiteness_tolerance * scale)) return false;
-    const double ljj = std::sqrt(diag);
-    L(j, j) = ljj;
-    for (int i = j + 1; i < n; ++i) {
-      double v = pb.H(i, j);
-      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / ljj;
+    double* lj = &J_(0, j);
+    const double* hj = &pb.H(0, j);
+    for (int i = j; i < n; ++i) lj[i] = hj[i];
+    lj[j] += rho;
+    for (int k = 0; k < j; ++k) {
+      const double* lk = &J_(0, k);
+      const double f = lk[j];
+      for (int i = j; i < n; ++i) lj[i] -= f * lk[i];
     }
+    if (!(lj[j] > tiny)) return false;
+    const double d = std::sqrt(lj[j]);
+    lj[j] = d;
+    const double inv = 1.0 / d;
+    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
   }
-  // Solve L X = I column by column (X = L⁻¹, lower); J0 = Xᵀ, so X(i, col) is J0(col, i).
   auto J0 = J0_.topLeftCorner(n, n);
   J0.setZero();
   for (int col = 0; col < n; ++col) {
-    for (int i = col; i < n; ++i) {
+    double* y = &J0_(0, col);  // y = column col of L⁻ᵀ: y_i = 0 for i > col
+    for (int i = col; i >= 0; --i) {
+      const double* li = &J_(0, i);
       double v = (i == col) ? 1.0 : 0.0;
-      for (int k = col; k < i; ++k) v -= L(i, k) * J0(col, k);
-      J0(col, i) = v / L(i, i);
+      for (int k = i + 1; k <= col; ++k) v -= li[k] * y[k];
+      y[i] = v / li[i];
     }
   }
   // Pivots can stay far above λ_min(H); trace(H⁻¹) = ‖L⁻¹‖_F² ∈ [1/λ_min, n/λ_min] does not.
@@ -367,8 +373,7 @@ inline bool ActiveSetQp::valid_entry(const QpProblem& pb, const ActiveConstraint
   if (ac.index < 0) return false;
   switch (ac.kind) {
     case ConstraintKind::inequality:
-      return ac.index < pb.m && std::isfinite(pb.b[ac.index]) &&
-             pb.A.row(ac.index).head(pb.n).allFinite();
+      return ac.index < pb.m;  // NaN/Inf in the row: caught by the first pass of iterate()
     case ConstraintKind::equality: return ac.index < pb.p;
     case ConstraintKind::lower_bound: return ac.index < pb.n && std::isfinite(pb.lb[ac.index]);
     case ConstraintKind::upper_bound: return ac.index < pb.n && std::isfinite(pb.ub[ac.index]);
@@ -428,7 +433,7 @@ inline void ActiveSetQp::add_to_factorization() noexcept {
   for (int j = n - 1; j > q; --j) {
     const double a = d_[j - 1], b = d_[j];
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);  // |a|, |b| ≪ 1e150 here; hypot is 10× slower
     const double cs = a / h, sn = b / h;
     d_[j - 1] = h;
     d_[j] = 0.0;
@@ -456,7 +461,7 @@ inline void ActiveSetQp::drop(int l) noexcept {
   for (int j = l; j < qn; ++j) {
     const double a = R_(j, j), b = R_(j + 1, j);
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b);
+    const double h = std::sqrt(a * a + b * b);  // |a|, |b| ≪ 1e150 here; hypot is 10× slower
     const double cs = a / h, sn = b / h;
     R_(j, j) = h;
     R_(j + 1, j) = 0.0;
@@ -624,14 +629,20 @@ inline ActiveSetQp::Outcome ActiveSetQp::iterate(const QpProblem& pb) noexcept {
       auto s = s_.head(m);
       s = pb.b.head(m);
       s.noalias() -= pb.A.topLeftCorner(m, n) * x_.head(n);
-      if (first && !s.allFinite()) return Outcome::invalid_input;
+      // One pass: the most violated row, and (first pass) 0·s summed, which is NaN iff
+      // some entry of A or b is NaN or ±Inf (x is finite).
+      double nonfinite = 0.0;
+      const std::uint8_t* flags = flag_ineq_.data();
       for (int i = 0; i < m; ++i) {
-        if (s[i] < worst && !flag_ineq_[static_cast<std::size_t>(i)]) {
-          worst = s[i];
+        const double si = s[i];
+        nonfinite += 0.0 * si;
+        if (si < worst && !flags[i]) {
+          worst = si;
           p = {ConstraintKind::inequality, i};
           found = true;
         }
       }
+      if (first && nonfinite != 0.0) return Outcome::invalid_input;
     }
     first = false;
     for (int k = 0; k < n; ++k) {
