@@ -104,6 +104,11 @@ struct FailureDump {
   OperatorInput input;
   QpProblem problem;                         ///< the cycle's last_problem() (leading n/m/p)
   bool complete = true;                      ///< false if the QP did not fit the slot
+  QpStatus qp_status = QpStatus::not_run;    ///< outcome of the cycle's last QP solve
+  /// Fixture indices of the conflict the cycle named (CycleResult::conflicting), at most
+  /// kMaxConflicting of them (storage reserved at setup).
+  std::vector<int> conflicting;
+  static constexpr std::size_t kMaxConflicting = 64;
 };
 
 /// Real-time: copy the leading n/m/p part of `src` into `dst` without allocating. Returns

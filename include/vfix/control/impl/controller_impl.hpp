@@ -93,6 +93,7 @@ void BasicController<Cycle>::size_dumps(const QpProblem& like) {
   dumps_.resize(static_cast<std::size_t>(settings_.dump_capacity));
   for (auto& d : dumps_) {
     if (d.q.size() != dof_) d.q = VecX::Zero(dof_);
+    d.conflicting.reserve(FailureDump::kMaxConflicting);
     const QpProblem& p = d.problem;
     if (p.max_vars() < like.max_vars() || p.max_rows() < like.max_rows() ||
         p.max_eq() < like.max_eq())
@@ -181,6 +182,12 @@ void BasicController<Cycle>::capture_failure(const CycleResult& r, const Operato
   d.q = measured_;
   d.input = input;
   d.complete = copy_qp_into(cycle_->last_problem(), d.problem);
+  d.qp_status = r.qp_status;
+  d.conflicting.clear();
+  for (int i : r.conflicting) {
+    if (d.conflicting.size() >= FailureDump::kMaxConflicting) break;
+    d.conflicting.push_back(i);
+  }
   ++dumps_used_;
   ++counters_.failures_dumped;
 }
