@@ -311,13 +311,15 @@ inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale)
   }
   auto J0 = J0_.topLeftCorner(n, n);
   J0.setZero();
+  double* inv_diag = w_.data();  // scratch, n ≤ max_vars + 1 entries
+  for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / J_(i, i);
   for (int col = 0; col < n; ++col) {
     double* y = &J0_(0, col);  // y = column col of L⁻ᵀ: y_i = 0 for i > col
     for (int i = col; i >= 0; --i) {
       const double* li = &J_(0, i);
       double v = (i == col) ? 1.0 : 0.0;
       for (int k = i + 1; k <= col; ++k) v -= li[k] * y[k];
-      y[i] = v / li[i];
+      y[i] = v * inv_diag[i];
     }
   }
   // Pivots can stay far above λ_min(H); trace(H⁻¹) = ‖L⁻¹‖_F² ∈ [1/λ_min, n/λ_min] does not.
@@ -411,8 +413,16 @@ inline void ActiveSetQp::compute_d() noexcept {
   const int n = n_;
   if (unit_var_ >= 0)  // a bound: c = ±e_k, so Jᵀc is a row of J
     d_.head(n) = unit_sign_ * J_.row(unit_var_).head(n).transpose();
-  else
-    d_.head(n).noalias() = J_.topLeftCorner(n, n).transpose() * c_.head(n);
+  else {  // d_j = J.col(j)·c: contiguous dot products (Eigen's gemv costs more at n ≈ 7)
+    const double* c = c_.data();
+    const Eigen::Index ld = J_.outerStride();
+    for (int j = 0; j < n; ++j) {
+      const double* jj = J_.data() + j * ld;
+      double v = 0.0;
+      for (int k = 0; k < n; ++k) v += jj[k] * c[k];
+      d_[j] = v;
+    }
+  }
 }
 
 inline void ActiveSetQp::compute_step() noexcept {
@@ -626,9 +636,16 @@ inline ActiveSetQp::Outcome ActiveSetQp::iterate(const QpProblem& pb) noexcept {
     double worst = -tol;
     bool found = false;
     if (m > 0) {
-      auto s = s_.head(m);
-      s = pb.b.head(m);
-      s.noalias() -= pb.A.topLeftCorner(m, n) * x_.head(n);
+      // s = b − A x, column by column (A is column-major: contiguous axpys).
+      double* s = s_.data();
+      const double* bp = pb.b.data();
+      for (int i = 0; i < m; ++i) s[i] = bp[i];
+      const Eigen::Index lda = pb.A.outerStride();
+      for (int j = 0; j < n; ++j) {
+        const double xj = x_[j];
+        const double* aj = pb.A.data() + j * lda;
+        for (int i = 0; i < m; ++i) s[i] -= xj * aj[i];
+      }
       // One pass: the most violated row, and (first pass) 0·s summed, which is NaN iff
       // some entry of A or b is NaN or ±Inf (x is finite).
       double nonfinite = 0.0;
