@@ -113,64 +113,86 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 void run_table(int problems, std::uint64_t seed, int repeats) {
   std::printf("QP solver benchmark: %d slowly changing cycle-shaped QPs per row (seed %llu)\n", problems,
               static_cast<unsigned long long>(seed));
-  std::printf("times per solve in microseconds (median / p99); SLSQP started from the previous x;\n"
-              "each row: the best of %d passes over the sequence (by warm median), against load\n\n", repeats);
+  std::printf("times per solve in microseconds (median / p99), each solver in its own pass over the\n"
+              "sequence (the problem is rebuilt before every solve, as in the cycle); cold and warm:\n"
+              "best of %d passes by median, against other load; SLSQP: one pass, from the previous x\n\n",
+              repeats);
   std::printf("%2s %5s | %15s | %15s | %17s | %8s | %9s %9s | %6s | %s\n", "n", "rows", "cold med/p99",
               "warm med/p99", "SLSQP med/p99", "SLSQP/wm", "it cold", "it warm", "active", "check");
   for (int n : {6, 7}) {
     for (int fixtures : {1, 2, 3}) {
       const CycleSequence seq(n, fixtures, seed + static_cast<std::uint64_t>(10 * n + fixtures));
-      std::string best_line;
-      double best_warm = 1e300;
-      for (int pass = 0; pass < repeats; ++pass) {
       QpProblem pb(n, seq.rows());
-      ActiveSetQp cold(n, seq.rows()), warm(n, seq.rows());
-      NloptSqp sqp(n, seq.rows(), 0);
-      std::vector<ActiveConstraint> ws;
-      ws.reserve(static_cast<std::size_t>(n) + 1);
-      std::vector<double> tc, tw, ts;
-      tc.reserve(static_cast<std::size_t>(problems));
-      tw.reserve(static_cast<std::size_t>(problems));
-      ts.reserve(static_cast<std::size_t>(problems));
+      std::vector<double> objective(static_cast<std::size_t>(problems));
+      std::vector<VecX> xs(static_cast<std::size_t>(problems));
       double it_cold = 0, it_warm = 0, active = 0, worst_gap = 0;
       int failures = 0, sqp_failures = 0;
-      VecX x_prev = VecX::Zero(n);
+      Stats cold_best{1e300, 0, 0}, warm_best{1e300, 0, 0};
+      for (int pass = 0; pass < repeats; ++pass) {
+        ActiveSetQp cold(n, seq.rows());
+        std::vector<double> t;
+        t.reserve(static_cast<std::size_t>(problems));
+        it_cold = 0;
+        for (int c = 0; c < problems; ++c) {
+          seq.fill(c, pb);
+          const auto t0 = std::chrono::steady_clock::now();
+          const QpResult& r = cold.solve(pb);
+          t.push_back(seconds_since(t0) * 1e6);
+          it_cold += r.iterations;
+          if (r.status != QpStatus::solved) ++failures;
+          objective[static_cast<std::size_t>(c)] = r.objective;
+        }
+        const Stats st = stats(t);
+        if (st.median < cold_best.median) cold_best = st;
+      }
+      for (int pass = 0; pass < repeats; ++pass) {
+        ActiveSetQp warm(n, seq.rows());
+        std::vector<ActiveConstraint> ws;
+        ws.reserve(static_cast<std::size_t>(n) + 1);
+        std::vector<double> t;
+        t.reserve(static_cast<std::size_t>(problems));
+        it_warm = 0;
+        active = 0;
+        for (int c = 0; c < problems; ++c) {
+          seq.fill(c, pb);
+          const auto t0 = std::chrono::steady_clock::now();
+          const QpResult& r = warm.solve(pb, ws);
+          t.push_back(seconds_since(t0) * 1e6);
+          ws.assign(r.active.begin(), r.active.end());
+          it_warm += r.iterations;
+          active += static_cast<double>(r.active.size());
+          if (r.status != QpStatus::solved) ++failures;
+          const double f = objective[static_cast<std::size_t>(c)];
+          worst_gap = std::max(worst_gap, std::abs(r.objective - f) / (std::abs(f) + 1e-300));
+          xs[static_cast<std::size_t>(c)] = r.x;
+        }
+        const Stats st = stats(t);
+        if (st.median < warm_best.median) warm_best = st;
+      }
+      NloptSqp sqp(n, seq.rows(), 0);
+      std::vector<double> ts;
+      ts.reserve(static_cast<std::size_t>(problems));
+      double sqp_gap = 0;
       for (int c = 0; c < problems; ++c) {
         seq.fill(c, pb);
-        auto t0 = std::chrono::steady_clock::now();
-        const QpResult& rc = cold.solve(pb);
-        tc.push_back(seconds_since(t0) * 1e6);
-        t0 = std::chrono::steady_clock::now();
-        const QpResult& rw = warm.solve(pb, ws);
-        tw.push_back(seconds_since(t0) * 1e6);
-        ws.assign(rw.active.begin(), rw.active.end());
-        t0 = std::chrono::steady_clock::now();
-        const QpResult& rs = sqp.solve(pb, {}, &x_prev);
+        const VecX& x0 = c > 0 ? xs[static_cast<std::size_t>(c - 1)] : xs[0];
+        const auto t0 = std::chrono::steady_clock::now();
+        const QpResult& r = sqp.solve(pb, {}, &x0);
         ts.push_back(seconds_since(t0) * 1e6);
-        if (rc.status != QpStatus::solved || rw.status != QpStatus::solved) ++failures;
-        if (rs.status != QpStatus::solved) ++sqp_failures;
-        it_cold += rc.iterations;
-        it_warm += rw.iterations;
-        active += static_cast<double>(rw.active.size());
-        if (rs.status == QpStatus::solved && rw.status == QpStatus::solved) {
-          const double scale = std::abs(rw.objective) + 1e-30;
-          worst_gap = std::max(worst_gap, std::abs(rs.objective - rw.objective) / scale);
+        if (r.status != QpStatus::solved) {
+          ++sqp_failures;
+          continue;
         }
-        x_prev = rw.x;
+        const double f = objective[static_cast<std::size_t>(c)];
+        sqp_gap = std::max(sqp_gap, std::abs(r.objective - f) / (std::abs(f) + 1e-300));
       }
-      const Stats c = stats(tc), w = stats(tw), s = stats(ts);
-      char check[96];
-      std::snprintf(check, sizeof check, "fail %d, SLSQP fail %d, |Δf|/|f| ≤ %.1e", failures, sqp_failures, worst_gap);
-      char line[512];
-      std::snprintf(line, sizeof line, "%2d %5d | %6.2f / %6.2f | %6.2f / %6.2f | %7.1f / %7.1f | %7.0fx | %9.2f %9.2f | %6.2f | %s\n", n,
-                  seq.rows(), c.median, c.p99, w.median, w.p99, s.median, s.p99, s.median / w.median,
-                  it_cold / problems, it_warm / problems, active / problems, check);
-      if (w.median < best_warm) {
-        best_warm = w.median;
-        best_line = line;
-      }
-      }
-      std::fputs(best_line.c_str(), stdout);
+      const Stats s = stats(ts);
+      char check[160];
+      std::snprintf(check, sizeof check, "fail %d, SLSQP fail %d, |f_w - f_c|/|f| %.0e, |f_SLSQP - f|/|f| %.0e",
+                    failures, sqp_failures, worst_gap, sqp_gap);
+      std::printf("%2d %5d | %6.2f / %6.2f | %6.2f / %6.2f | %7.1f / %7.1f | %7.0fx | %9.2f %9.2f | %6.2f | %s\n", n,
+                  seq.rows(), cold_best.median, cold_best.p99, warm_best.median, warm_best.p99, s.median, s.p99,
+                  s.median / warm_best.median, it_cold / problems, it_warm / problems, active / problems, check);
       std::fflush(stdout);
     }
   }
