@@ -31,6 +31,7 @@
 #include "vfix/problem/cycle_solver.hpp"
 #include "vfix/control/clock.hpp"
 #include "vfix/control/controller.hpp"
+#include "vfix/control/failure_dump.hpp"
 #include "vfix/control/operator_input.hpp"
 #include "vfix/control/telemetry.hpp"
 #include "vfix/control/tremor.hpp"
