@@ -330,3 +330,17 @@ TEST_CASE("active set: no allocation in solve()/resume() over 10^4 warm-started 
   CHECK(allocations == 0);
   CHECK(solved == count);
 }
+
+TEST_CASE("active set: an unsized solver reports invalid input until a sized one is assigned") {
+  ActiveSetQp qp;
+  QpProblem pb(2, 1);
+  pb.H.setIdentity();
+  pb.g << 1.0, -1.0;
+  CHECK(qp.solve(pb).status == QpStatus::invalid_input);
+  CHECK(qp.resume(pb).status == QpStatus::invalid_input);
+  qp = ActiveSetQp(2, 1);
+  const QpResult& r = qp.solve(pb);
+  REQUIRE(r.status == QpStatus::solved);
+  CHECK(r.x[0] == Approx(-1.0));
+  CHECK(r.x[1] == Approx(1.0));
+}

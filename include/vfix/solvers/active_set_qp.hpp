@@ -77,12 +77,17 @@ struct QpSettings {
 };
 
 /// Dense dual active-set (Goldfarb–Idnani) solver, sized once. See the file comment.
+/// Move it rather than copy it: a copy's result().active has no reserved capacity, so its
+/// first solves may allocate.
 class ActiveSetQp {
  public:
   /// Setup (allocates): storage for up to max_vars variables, max_rows inequality rows and
   /// max_eq equality rows.
   /// @throws std::invalid_argument if a size is out of range or a setting is not positive.
   ActiveSetQp(int max_vars, int max_rows, int max_eq = 0, QpSettings settings = {});
+  /// An unsized solver (max_vars = 0): every solve is invalid_input until a sized one is
+  /// move-assigned to it (for members constructed before the sizes are known).
+  ActiveSetQp() = default;
 
   /// Real-time: cold start from the unconstrained minimum.
   /// No allocation (unless problem.n differs from the previous call's, which resizes
@@ -151,8 +156,6 @@ class ActiveSetQp {
                       bool same_hessian) noexcept;
   Outcome refine(const QpProblem& pb) noexcept;
   const QpResult& finish(const QpProblem& pb, Outcome outcome) noexcept;
-
-  static constexpr int kIneq = 0;
 
   QpSettings settings_;
   int max_vars_ = 0, max_rows_ = 0, max_eq_ = 0;
