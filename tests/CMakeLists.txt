@@ -13,7 +13,7 @@ target_compile_definitions(vfix_test_support PUBLIC
   $<$<BOOL:${VFIX_SANITIZED}>:VFIX_SANITIZED=1>)
 
 # One test binary per layer (tests/<layer>/*.cpp), so that the layers build independently.
-foreach(layer kinematics solvers fixtures problem control tool)
+foreach(layer kinematics solvers fixtures problem control tool reliability)
   file(GLOB layer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   if(layer_sources)
     add_executable(vfix_tests_${layer} ${layer_sources})
@@ -26,6 +26,15 @@ foreach(layer kinematics solvers fixtures problem control tool)
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   endif()
 endforeach()
+
+# Reliability (issue 7): the property runner, and the fuzz targets behind VFIX_BUILD_FUZZ.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt)
+  add_subdirectory(reliability)
+endif()
+option(VFIX_BUILD_FUZZ "Build the libFuzzer targets (clang only; see fuzz/CMakeLists.txt)" OFF)
+if(VFIX_BUILD_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz ${PROJECT_BINARY_DIR}/fuzz)
+endif()
 
 file(GLOB packaging_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/packaging/*.cmake)
 foreach(t ${packaging_tests})

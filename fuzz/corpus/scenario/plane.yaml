@@ -1,0 +1,25 @@
+# Plane VF (§4.1.5, Eq. 13). First "on": the tip stays on the plane through its start point
+# with normal z while the operator asks for [1, 1, 1] mm/s (the paper's test asks for [1, 1, 0]
+# across a tilted plane): the motion along the normal is removed. Then "below": a stand-off
+# plane 1 mm under the tip; the operator moves down and the tip stops at the plane.
+#   vfix run data/scenarios/plane.yaml
+vfix_scenario: 1
+robot:
+  urdf: ../urdf/retinal_robot.urdf
+  tip: tool_tip                 # at q = 0: (0, −0.699, −0.015)
+control:
+  rate_hz: 1000
+  solver: qp
+phases:
+  - name: on_plane
+    duration: 2.0
+    fixtures:
+      - {type: plane, label: surface, point: [0, -0.699, -0.015], normal: [0, 0, 1], side: on,
+         epsilon: 1.0e-6}
+    input: {kind: velocity, linear: [0.001, 0.001, 0.001]}
+  - name: stand_off             # forbidden beyond z = −0.016 (normal points into it)
+    duration: 2.0
+    fixtures:
+      - {type: plane, label: floor, point: [0, -0.699, -0.016], normal: [0, 0, -1], side: below,
+         epsilon: 1.0e-6}
+    input: {kind: velocity, linear: [0, 0, -0.001]}

@@ -1,0 +1,1 @@
+<robot name="m"><link name="world"/><link name="a"/><link name="b"/><joint name="float" type="floating"><parent link="world"/><child link="a"/></joint><joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 2"/><limit lower="0" upper="3.14" velocity="0.5" effort="1"/></joint></robot>
