@@ -41,14 +41,13 @@ enum class Treat : std::uint8_t {
   scalar   ///< k = 1: the row itself (halfspace, slab)
 };
 
-enum class RowKind : std::uint8_t { outer, inner, step };
+enum class RowKind : std::uint8_t { outer, inner };
 
 /// What a QP row stands for (to rebuild it next cycle and to map conflicts to fixtures).
 struct RowTag {
   RowKind kind = RowKind::outer;
   int block = -1;           ///< hard block (outer, inner rows)
   int facet = -1;           ///< ≥ 0: facet index; −1: a cut or scalar row
-  int step = -1;            ///< step-norm row: column of its direction in the direction store
   Vec3 dir = Vec3::Zero();  ///< cut / scalar direction in R^k
 };
 
@@ -134,6 +133,7 @@ struct CycleSolver::Impl {
   double step_norm = 0.0;  // > 0: the ‖Δq‖ bound in use
 
   std::vector<ConstraintBlock> blocks;
+  std::vector<ConstraintBlock> scratch;  // one fixture's blocks re-linearized after the step
   std::vector<int> first_block;  // per fixture, size fixtures + 1
   std::vector<BlockPlan> plan;
   std::vector<std::uint8_t> facet_used;
@@ -146,9 +146,7 @@ struct CycleSolver::Impl {
   VecX g_main;
   VecX lb, ub;        // the cycle's bounds (position + increment limits)
   std::vector<RowTag> tags;  // per row of qp
-  int step_cuts = 0;
-  MatX step_dirs;            // n × cap: directions of this solve's step-norm rows
-  MatX memory_step_dirs;     // n × cap: those of the remembered rows
+
 
   // Warm start: the previous cycle's active rows (same order) and bounds.
   std::vector<RowTag> memory;
@@ -177,7 +175,8 @@ struct CycleSolver::Impl {
   bool linearize_all(const ToolState& s) noexcept;
   void build_bounds(const Eigen::Ref<const VecX>& q) noexcept;
   void build_objective(const ToolState& s, const OperatorInput& in) noexcept;
-  void plan_blocks() noexcept;
+  void plan_blocks(double slack) noexcept;
+  bool near_outside = false;  // some block is outside its form by less than the planning slack
   Vec3 block_value(int b, const VecX& x) const noexcept;
   bool append_row(QpProblem& pb, const RowTag& tag) noexcept;
   int separate(QpProblem& pb, const VecX& x) noexcept;
@@ -187,6 +186,7 @@ struct CycleSolver::Impl {
   double block_metric(int b, const Vec3& v) const noexcept;
   double inner_metric(int b, const Vec3& v) const noexcept;
   bool recovery_bounds_only() noexcept;
+  bool stalled = false;  // stage A: a violated block that the bounds do not let improve at all
   bool recovery_stack() noexcept;
   void collect_conflict(const QpResult& r) noexcept;
   void add_conflict(int who) noexcept;
@@ -195,6 +195,9 @@ struct CycleSolver::Impl {
   void build_nonlinear() noexcept;
   QpStatus run_sqp(const VecX* start) noexcept;
   CycleStatus solve_nonlinear() noexcept;
+  CycleStatus solve_shifted(double mu) noexcept;
+  CycleStatus enforce_step_norm() noexcept;
+  VecX dq_best;
   CycleStatus verify(const Eigen::Ref<const VecX>& q) noexcept;
   bool tighten(int fixture, double excess) noexcept;
   double excess = 0.0;  // verification: how far the failing fixture is beyond its threshold
@@ -227,6 +230,9 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
   }
   const int nb = first_block.back();
   blocks.assign(static_cast<std::size_t>(nb), ConstraintBlock(n));
+  int most = 1;
+  for (std::size_t i = 0; i < fixtures.size(); ++i) most = std::max(most, first_block[i + 1] - first_block[i]);
+  scratch.assign(static_cast<std::size_t>(most), ConstraintBlock(n));
   plan.assign(static_cast<std::size_t>(nb), BlockPlan{});
 
   // Linearize once at q = 0 (clamped into the limits) to learn the facet sets and validate the
@@ -276,8 +282,7 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
   lb = VecX::Zero(n);
   ub = VecX::Zero(n);
   tags.assign(static_cast<std::size_t>(max_rows), RowTag{});
-  step_dirs = MatX::Zero(n, cfg.exact_max_rounds + 1);
-  memory_step_dirs = MatX::Zero(n, cfg.exact_max_rounds + 1);
+
   memory.reserve(static_cast<std::size_t>(max_rows));
   memory_bounds.reserve(static_cast<std::size_t>(2 * n));
   warm.reserve(static_cast<std::size_t>(max_rows + 2 * n));
@@ -296,6 +301,7 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
     norms.assign(static_cast<std::size_t>(max_norms), proto);
   }
   x0 = VecX::Zero(n);
+  dq_best = VecX::Zero(n);
   q_next = VecX::Zero(n);
   dq = VecX::Zero(n);
   x_rec = VecX::Zero(n);
@@ -316,7 +322,6 @@ int CycleSolver::Impl::max_rows_needed() const {
     if (blk.facets) total += blk.facets->count();
     total += cfg.exact_max_rounds + 4;
   }
-  if (step_norm > 0.0) total += cfg.exact_max_rounds + 1;
   return static_cast<int>(std::min<long>(total, 1'000'000));
 }
 
@@ -417,8 +422,13 @@ void CycleSolver::Impl::build_objective(const ToolState& s, const OperatorInput&
   }
 }
 
-void CycleSolver::Impl::plan_blocks() noexcept {
+void CycleSolver::Impl::plan_blocks(double slack) noexcept {
+  // A block outside its form by more than `slack` is recovering (see docs/cycle.md); one
+  // outside by less (the second-order overshoot of the last step, normally) keeps its form and
+  // is simply moved back in by the rows, unless that turns out infeasible (near_outside).
   const bool linear_mode = cfg.mode == SolveMode::linear;
+  const double tol = cfg.qp_feasibility_tolerance;
+  near_outside = false;
   for (int b : hard) {
     const ConstraintBlock& blk = blocks[static_cast<std::size_t>(b)];
     BlockPlan& p = plan[static_cast<std::size_t>(b)];
@@ -448,9 +458,11 @@ void CycleSolver::Impl::plan_blocks() noexcept {
             for (int i = 0; i < k; ++i) d += N(i, j) * blk.a[i];
             gauge = std::max(gauge, d);
           }
-          outside = gauge > r_rows + cfg.qp_feasibility_tolerance;
+          outside = gauge > r_rows + tol + slack;
+          near_outside = near_outside || gauge > r_rows + tol;
         } else {
-          outside = na > r * (1.0 + cfg.exact_tolerance) + cfg.qp_feasibility_tolerance;
+          outside = na > r * (1.0 + cfg.exact_tolerance) + tol + slack;
+          near_outside = near_outside || na > r * (1.0 + cfg.exact_tolerance) + tol;
         }
         if (outside) {
           p.recovering = true;
@@ -477,7 +489,8 @@ void CycleSolver::Impl::plan_blocks() noexcept {
           } else {
             p.u.setZero();
           }
-          if (inner > 0.0 && na < inner - cfg.qp_feasibility_tolerance) {
+          near_outside = near_outside || (inner > 0.0 && na < inner - tol);
+          if (inner > 0.0 && na < inner - tol - slack) {
             p.inner_recovering = true;
             p.inner_eff = std::min(inner, na + rec);
           } else {
@@ -492,7 +505,8 @@ void CycleSolver::Impl::plan_blocks() noexcept {
         p.metric0 = m0;
         p.treat = Treat::scalar;
         p.r_target = r;
-        if (m0 > r + cfg.qp_feasibility_tolerance) {
+        near_outside = near_outside || m0 > r + tol;
+        if (m0 > r + tol + slack) {
           p.recovering = true;
           p.r_eff = std::max(r, m0 - rec);
         } else {
@@ -519,11 +533,7 @@ Vec3 CycleSolver::Impl::block_value(int b, const VecX& x) const noexcept {
 bool CycleSolver::Impl::append_row(QpProblem& pb, const RowTag& tag) noexcept {
   if (pb.m >= pb.max_rows()) return false;
   const int m = pb.m;
-  if (tag.kind == RowKind::step) {
-    // dᵀΔq ≤ s with d the unit direction in R^n stored in column tag.step
-    for (int j = 0; j < n; ++j) pb.A(m, j) = step_dirs(j, tag.step);
-    pb.b[m] = step_norm;
-  } else {
+  {
     const ConstraintBlock& blk = blocks[static_cast<std::size_t>(tag.block)];
     const BlockPlan& p = plan[static_cast<std::size_t>(tag.block)];
     const int k = blk.dim;
@@ -631,18 +641,6 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
       }
     }
   }
-  if (step_norm > 0.0) {
-    const double nx = x.head(n).norm();
-    if (nx > step_norm * (1.0 + cfg.exact_tolerance) + 10.0 * tol && step_cuts < cfg.exact_max_rounds) {
-      RowTag t;
-      t.kind = RowKind::step;
-      t.step = step_cuts;
-      step_dirs.col(step_cuts) = x.head(n) / nx;
-      if (!append_row(pb, t)) return -1;
-      ++step_cuts;
-      ++added;
-    }
-  }
   return added;
 }
 
@@ -656,7 +654,6 @@ const QpResult& CycleSolver::Impl::timed(const QpResult& r, Clock::time_point t0
 
 LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept {
   pb.m = 0;
-  step_cuts = 0;
   std::fill(facet_used.begin(), facet_used.end(), std::uint8_t{0});
   for (int b : hard) {
     plan[static_cast<std::size_t>(b)].cuts = 0;
@@ -666,16 +663,7 @@ LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept
   if (use_memory && cfg.warm_start) {
     for (const RowTag& t : memory) {
       bool ok = false;
-      if (t.kind == RowKind::step) {
-        ok = step_norm > 0.0 && step_cuts < cfg.exact_max_rounds;
-        if (ok) {
-          step_dirs.col(step_cuts) = memory_step_dirs.col(t.step);
-          RowTag moved = t;
-          moved.step = step_cuts++;
-          if (append_row(pb, moved)) warm.push_back({ConstraintKind::inequality, pb.m - 1});
-          continue;
-        }
-      } else if (t.block >= 0 && t.block < static_cast<int>(plan.size())) {
+      if (t.block >= 0 && t.block < static_cast<int>(plan.size())) {
         BlockPlan& p = plan[static_cast<std::size_t>(t.block)];
         if (t.kind == RowKind::inner) {
           ok = p.inner_eff > 0.0 && p.u.squaredNorm() > 0.0 && !(p.scalar_used & 4u);
@@ -756,17 +744,10 @@ LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept
 void CycleSolver::Impl::remember(const QpResult& r) noexcept {
   memory.clear();
   memory_bounds.clear();
-  int steps = 0;
   for (const ActiveConstraint& a : r.active) {
     if (a.kind == ConstraintKind::inequality) {
       if (a.index < 0 || a.index >= qp.m) continue;
-      RowTag t = tags[static_cast<std::size_t>(a.index)];
-      if (t.kind == RowKind::step) {
-        if (steps >= memory_step_dirs.cols()) continue;
-        memory_step_dirs.col(steps) = step_dirs.col(t.step);
-        t.step = steps++;
-      }
-      memory.push_back(t);
+      memory.push_back(tags[static_cast<std::size_t>(a.index)]);
     } else if (a.kind == ConstraintKind::lower_bound || a.kind == ConstraintKind::upper_bound) {
       memory_bounds.push_back(a);
     }
@@ -856,22 +837,33 @@ bool CycleSolver::Impl::recovery_bounds_only() noexcept {
   timed(r, t0);
   if (r.status != QpStatus::solved) return false;
   x_rec = r.x;
+  stalled = false;
   for (int b : hard) {
     BlockPlan& p = plan[static_cast<std::size_t>(b)];
     if (!p.recovering && !p.inner_recovering) continue;
     const Vec3 v = block_value(b, x_rec);
+    const double stall = 1e-9 * p.metric0 + 10.0 * cfg.qp_feasibility_tolerance;
     if (p.recovering) {
       const double reach = block_metric(b, v);
+      if (p.metric0 - reach <= stall) {
+        stalled = true;
+        add_conflict(blocks[static_cast<std::size_t>(b)].fixture);
+      }
       const double margin = std::max(reach, p.r_target) * cfg.exact_tolerance + 10.0 * cfg.qp_feasibility_tolerance;
       p.r_eff = std::min(std::max(p.r_eff, reach + margin), p.metric0);
       p.r_rows = p.r_eff;
     }
     if (p.inner_recovering) {
       const double reach = inner_metric(b, v);
+      if (reach - p.metric0 <= stall) {
+        stalled = true;
+        add_conflict(blocks[static_cast<std::size_t>(b)].fixture);
+      }
       const double margin = 10.0 * cfg.qp_feasibility_tolerance;
       p.inner_eff = std::max(std::min(p.inner_eff, reach - margin), p.metric0);
     }
   }
+  if (stalled) add_conflict(kJointLimits);  // the limits stop it: nothing brings it back
   return true;
 }
 
@@ -953,9 +945,7 @@ void CycleSolver::Impl::collect_conflict(const QpResult& r) noexcept {
     switch (a.kind) {
       case ConstraintKind::inequality: {
         if (a.index < 0 || a.index >= qp.m) break;
-        const RowTag& t = tags[static_cast<std::size_t>(a.index)];
-        if (t.kind == RowKind::step) add_conflict(kStepNormBound);
-        else add_conflict(blocks[static_cast<std::size_t>(t.block)].fixture);
+        add_conflict(blocks[static_cast<std::size_t>(tags[static_cast<std::size_t>(a.index)].block)].fixture);
         break;
       }
       case ConstraintKind::lower_bound:
@@ -984,11 +974,24 @@ CycleStatus CycleSolver::Impl::solve_qp_modes() noexcept {
   if (any_recovering && last_used_recovery) {
     // The last cycle needed the bounds-only recovery; skip the attempt that would fail again.
     if (!recovery_bounds_only()) return CycleStatus::solver_failure;
+    if (stalled) return CycleStatus::infeasible;
     stage_a_done = true;
   }
   LoopOutcome out = run_loop(qp, true);
+  if (out == LoopOutcome::infeasible && !any_recovering && near_outside) {
+    // A block slightly outside could not simply be moved back in: plan it as recovering.
+    plan_blocks(0.0);
+    for (int b : hard) {
+      const BlockPlan& p = plan[static_cast<std::size_t>(b)];
+      any_recovering = any_recovering || p.recovering || p.inner_recovering;
+    }
+    res.recovering = any_recovering;
+    if (any_recovering) out = run_loop(qp, true);
+  }
   if (out == LoopOutcome::infeasible && any_recovering && !stage_a_done) {
     if (!recovery_bounds_only()) return CycleStatus::solver_failure;
+    last_used_recovery = true;
+    if (stalled) return CycleStatus::infeasible;
     stage_a_done = true;
     out = run_loop(qp, true);
   }
@@ -1077,25 +1080,12 @@ void CycleSolver::Impl::build_nonlinear() noexcept {
 }
 
 QpStatus CycleSolver::Impl::run_sqp(const VecX* start) noexcept {
-  // SLSQP, then tangent cuts of the ‖Δq‖ bound (SLSQP's norms are k ≤ 3 dimensional).
-  const VecX* from = start;
-  for (int round = 0;; ++round) {
-    const auto t0 = Clock::now();
-    const QpResult& r = sqp->solve(nl, std::span<const NormConstraint>(norms.data(), static_cast<std::size_t>(norm_count)), from);
-    timed(r, t0);
-    if (r.status != QpStatus::solved) return r.status;
-    dq = r.x;
-    const double nx = dq.norm();
-    if (step_norm <= 0.0 || nx <= step_norm * (1.0 + cfg.exact_tolerance) || round >= cfg.exact_max_rounds ||
-        nl.m >= nl.max_rows())
-      return QpStatus::solved;
-    const int m = nl.m++;
-    for (int j = 0; j < n; ++j) nl.A(m, j) = dq[j] / nx;
-    nl.b[m] = step_norm;
-    x0 = dq * (step_norm / nx);
-    from = &x0;
-    ++res.rounds;
-  }
+  const auto t0 = Clock::now();
+  const QpResult& r =
+      sqp->solve(nl, std::span<const NormConstraint>(norms.data(), static_cast<std::size_t>(norm_count)), start);
+  timed(r, t0);
+  if (r.status == QpStatus::solved) dq = r.x;
+  return r.status;
 }
 
 CycleStatus CycleSolver::Impl::solve_nonlinear() noexcept {
@@ -1108,6 +1098,7 @@ CycleStatus CycleSolver::Impl::solve_nonlinear() noexcept {
   res.recovering = any_recovering;
   const bool stage_a = any_recovering && last_used_recovery;
   if (stage_a && !recovery_bounds_only()) return CycleStatus::solver_failure;
+  if (stage_a && stalled) return CycleStatus::infeasible;
   build_nonlinear();
   if (run_sqp(nullptr) == QpStatus::solved) {
     last_used_recovery = stage_a;
@@ -1122,6 +1113,87 @@ CycleStatus CycleSolver::Impl::solve_nonlinear() noexcept {
   x0 = dq;
   build_nonlinear();
   if (run_sqp(&x0) != QpStatus::solved) dq = x0;
+  return CycleStatus::ok;
+}
+
+CycleStatus CycleSolver::Impl::solve_shifted(double mu) noexcept {
+  // The cycle's problem with the Hessian H + μI (the ‖Δq‖ bound's multiplier), warm.
+  if (cfg.mode == SolveMode::nonlinear) {
+    nl.H.topLeftCorner(n, n) = H_main;
+    for (int i = 0; i < n; ++i) nl.H(i, i) += mu;
+    x0 = dq;
+    return run_sqp(&x0) == QpStatus::solved ? CycleStatus::ok : CycleStatus::solver_failure;
+  }
+  qp.H.topLeftCorner(n, n) = H_main;
+  for (int i = 0; i < n; ++i) qp.H(i, i) += mu;
+  qp.g.head(n) = g_main;
+  qp.lb.head(n) = lb;
+  qp.ub.head(n) = ub;
+  const LoopOutcome out = run_loop(qp, true);
+  if (out == LoopOutcome::infeasible) {
+    collect_conflict(solver.result());
+    return CycleStatus::infeasible;
+  }
+  if (out == LoopOutcome::failure || solver.result().status != QpStatus::solved) return CycleStatus::solver_failure;
+  dq = solver.result().x;
+  res.rows = qp.m;
+  remember(solver.result());
+  return CycleStatus::ok;
+}
+
+CycleStatus CycleSolver::Impl::enforce_step_norm() noexcept {
+  // ‖Δq‖ ≤ s exactly: the solution of the problem with the ball is the solution of the problem
+  // without it and with H + μI, for the μ ≥ 0 at which ‖Δq(μ)‖ = s (KKT; ‖Δq(μ)‖ does not
+  // increase with μ). 1/‖Δq(μ)‖ is nearly linear in μ (exactly so for H = hI and no active
+  // rows), so regula falsi on it (Illinois variant) converges in a few warm solves.
+  if (step_norm <= 0.0) return CycleStatus::ok;
+  const double s = step_norm, upper = s * (1.0 + cfg.exact_tolerance), lower = s * (1.0 - 1e-4);
+  double nx = dq.norm();
+  if (nx <= upper) return CycleStatus::ok;
+  double h = 0.0;
+  for (int i = 0; i < n; ++i) h = std::max(h, H_main(i, i));
+  h = std::max(h, 1e-12);
+  double mu_lo = 0.0, f_lo = 1.0 / nx - 1.0 / s, mu_hi = 0.0, f_hi = 0.0;
+  bool have_hi = false, have_best = false;
+  int side = 0;  // Illinois: which end was kept last
+  double mu = h * (nx / s - 1.0);
+  for (int it = 0; it < 60; ++it) {
+    const CycleStatus st = solve_shifted(mu);
+    ++res.rounds;
+    if (st != CycleStatus::ok) return st;
+    nx = dq.norm();
+    const double f = 1.0 / nx - 1.0 / s;
+    if (nx <= upper) {
+      dq_best = dq;
+      have_best = true;
+      if (nx >= lower) break;
+      mu_hi = mu;
+      f_hi = f;
+      have_hi = true;
+      if (side == 1) f_lo *= 0.5;
+      side = 1;
+    } else {
+      mu_lo = mu;
+      f_lo = f;
+      if (side == -1 && have_hi) f_hi *= 0.5;
+      side = -1;
+    }
+    double next;
+    if (have_hi) {
+      next = mu_lo - f_lo * (mu_hi - mu_lo) / (f_hi - f_lo);
+      if (!(next > mu_lo && next < mu_hi)) next = 0.5 * (mu_lo + mu_hi);
+      if (mu_hi - mu_lo <= 1e-14 * mu_hi) break;
+    } else {
+      next = std::max(4.0 * mu, h);
+    }
+    if (!(next < 1e18 * h)) break;
+    mu = next;
+  }
+  if (!have_best) {
+    add_conflict(kStepNormBound);
+    return CycleStatus::infeasible;
+  }
+  dq = dq_best;
   return CycleStatus::ok;
 }
 
@@ -1142,6 +1214,10 @@ CycleStatus CycleSolver::Impl::verify(const Eigen::Ref<const VecX>& q) noexcept 
       res.failed_fixture = kJointLimits;
       return CycleStatus::verification_failed;
     }
+  }
+  if (step_norm > 0.0 && dq.norm() > step_norm * (1.0 + cfg.exact_tolerance) + 1e-15) {
+    res.failed_fixture = kStepNormBound;
+    return CycleStatus::verification_failed;
   }
   q_next = q + dq;
   fill_state(q_next, res.after);
@@ -1168,49 +1244,74 @@ CycleStatus CycleSolver::Impl::verify(const Eigen::Ref<const VecX>& q) noexcept 
 }
 
 bool CycleSolver::Impl::tighten(int f, double by) noexcept {
-  // The step's linear prediction v = a + BΔq was within the form, the true residual is not:
-  // the second-order terms. Move the failing fixture's bounds inside the predicted value by
-  // twice the measured excess plus half the verification slack, so that the re-solve cuts
-  // the old step off and a similar second-order error lands inside the threshold. Blocks far
-  // from their bounds (prediction below 90 % of the radius) are left alone, unless all are.
+  // The step's linear prediction v = a + BΔq met the bounds, the true residual does not: the
+  // second-order terms. Measure them per block — the fixture linearized again at the state
+  // after the step gives the true task vector, whose norm (basis-independent) or value is
+  // compared with the prediction's — and move each block's bound inside the prediction by
+  // that error plus half the verification slack, so that the re-solve lands inside. If no
+  // block shows such an error (the excess has another cause), every near-active block is
+  // tightened by twice the fixture's excess instead.
   if (!(by < kInf)) return false;
-  const double delta = 2.0 * by + 0.5 * (cfg.verify_tolerance + cfg.second_order_tolerance);
   const std::size_t fi = static_cast<std::size_t>(f);
+  const int b0 = first_block[fi], count = first_block[fi + 1] - b0;
+  if (count <= 0) return false;
+  fixtures[fi]->linearize(res.after, std::span<ConstraintBlock>(scratch.data(), static_cast<std::size_t>(count)));
+  const double margin = 0.5 * (cfg.verify_tolerance + cfg.second_order_tolerance);
+  const bool sqp_norms = cfg.mode == SolveMode::nonlinear;
   bool any = false;
-  for (int pass = 0; pass < 2 && !any; ++pass) {
-    for (int b = first_block[fi]; b < first_block[fi + 1]; ++b) {
+  for (int pass = 0; pass < 3 && !any; ++pass) {
+    for (int i = 0; i < count; ++i) {
+      const int b = b0 + i;
       BlockPlan& p = plan[static_cast<std::size_t>(b)];
       if (!p.hard || p.treat == Treat::none) continue;
       const ConstraintBlock& blk = blocks[static_cast<std::size_t>(b)];
+      const ConstraintBlock& after = scratch[static_cast<std::size_t>(i)];
+      const int k = blk.dim;
       const Vec3 v = block_value(b, dq);
+      const double t_norm = norm_k(after.a, k), p_norm = norm_k(v, k);
+      // Inner side of a shell: true radius below the prediction.
       if (blk.shape == BlockShape::shell && p.inner_eff > 0.0) {
-        const double inner_gap = p.u.dot(v) - p.inner_eff;
-        if (inner_gap < p.r_eff - norm_k(v, blk.dim)) {  // nearer the inner side
-          const double in_new = std::max(p.inner_eff, p.u.dot(v)) + delta;
+        const double pred_in = sqp_norms ? p_norm : p.u.dot(v);
+        const double e_in = pass < 2 ? pred_in - t_norm : 2.0 * by;
+        if (e_in > 0.0 && (pass > 0 || t_norm < std::max(blk.inner, 0.0))) {
+          const double in_new = std::max(p.inner_eff, pred_in) + e_in + margin;
           if (in_new < p.r_eff) {
             p.inner_eff = in_new;
             any = true;
           }
-          continue;
         }
       }
-      double pred;  // the predicted value in the metric the rows bound
+      // Outer side (ball, shell), or the scalar bound.
+      double pred, truth;
+      if (blk.shape == BlockShape::halfspace) {
+        pred = v[0];
+        truth = after.a[0];
+      } else if (blk.shape == BlockShape::slab) {
+        pred = std::abs(v[0]);
+        truth = std::abs(after.a[0]);
+      } else {
+        pred = p_norm;
+        truth = t_norm;
+      }
+      double e = pass < 2 ? truth - pred : 2.0 * by;
+      if (!(e > 0.0)) continue;
+      double bound = p.r_eff, pred_rows = pred;
       if (p.treat == Treat::facets) {
-        pred = -kInf;
+        bound = p.r_rows;
+        pred_rows = -kInf;
         const auto& N = blk.facets->directions;
         for (int j = 0; j < N.cols(); ++j) {
           double d = 0.0;
-          for (int i = 0; i < blk.dim; ++i) d += N(i, j) * v[i];
-          pred = std::max(pred, d);
+          for (int r = 0; r < k; ++r) d += N(r, j) * v[r];
+          pred_rows = std::max(pred_rows, d);
         }
-      } else {
-        pred = block_metric(b, v);
       }
-      const double bound = p.treat == Treat::facets ? p.r_rows : p.r_eff;
-      if (pass == 0 && pred < 0.9 * bound) continue;
-      const double b_new = std::min(bound, pred) - delta;
-      const bool signed_bound = blk.shape == BlockShape::halfspace;
-      if (!signed_bound && b_new <= 0.0) continue;
+      // pass 0: only blocks whose true value is beyond their radius; pass 1: any with an
+      // error that are near their bound; pass 2: near-active blocks by the excess.
+      if (pass == 0 && truth <= blk.radius) continue;
+      if (pass > 0 && pred_rows < bound - e - margin) continue;
+      const double b_new = std::min(bound, pred_rows) - e - margin;
+      if (blk.shape != BlockShape::halfspace && b_new <= 0.0) continue;
       if (p.treat == Treat::facets) {
         p.r_eff = p.r_rows > 0.0 ? p.r_eff * (b_new / p.r_rows) : b_new;
         p.r_rows = b_new;
@@ -1262,7 +1363,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   }
   build_bounds(q);
   build_objective(res.before, in);
-  plan_blocks();
+  plan_blocks(cfg.verify_tolerance + cfg.second_order_tolerance);
 
   CycleStatus st = CycleStatus::solver_failure;
   switch (cfg.mode) {
@@ -1270,6 +1371,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     case SolveMode::exact: st = solve_qp_modes(); break;
     case SolveMode::nonlinear: st = solve_nonlinear(); break;
   }
+  if (st == CycleStatus::ok) st = enforce_step_norm();
   res.solve_time_s = std::chrono::duration<double>(solve_time).count();
   if (st != CycleStatus::ok) {
     hold(st);
@@ -1286,6 +1388,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     } else {
       st = resolve_qp();
     }
+    if (st == CycleStatus::ok) st = enforce_step_norm();
     res.solve_time_s = std::chrono::duration<double>(solve_time).count();
     if (st != CycleStatus::ok) break;
     st = verify(q);

@@ -169,12 +169,12 @@ struct Geometry {
 };
 
 /// Random geometry of primitive p that the tool state s satisfies (strictly inside the
-/// tolerance: `depth` ∈ [0, 1) of it used).
-inline Geometry satisfied_geometry(std::mt19937_64& rng, Prim p, const ToolState& s) {
+/// tolerance: `depth` ∈ [0, 1) of it used). Tolerances: 20–200 µm and 2–20 mrad, × eps_scale.
+inline Geometry satisfied_geometry(std::mt19937_64& rng, Prim p, const ToolState& s, double eps_scale = 1.0) {
   Geometry g;
   g.prim = p;
-  const double eps_m = uniform(rng, 2e-5, 2e-4);
-  const double eps_r = uniform(rng, 2e-3, 2e-2);
+  const double eps_m = eps_scale * uniform(rng, 2e-5, 2e-4);
+  const double eps_r = eps_scale * uniform(rng, 2e-3, 2e-2);
   const double depth = uniform(rng, 0.0, 0.9);
   switch (p) {
     case Prim::dot:
@@ -257,7 +257,8 @@ inline std::unique_ptr<Fixture> make_fixture(const Geometry& g, FixtureOptions o
 /// of the ball that is polyhedral, θ the facet set's coverage angle), or the cutting planes'
 /// relative tolerance; plus the verification slack (verify + second-order tolerances).
 inline double allowance(const Geometry& g, const Fixture& f, SolveMode mode, const CycleConfig& c) {
-  const double slack = c.verify_tolerance + c.second_order_tolerance;
+  // SLSQP's feasibility test (1e-10) is the nonlinear form's own tolerance.
+  const double slack = c.verify_tolerance + c.second_order_tolerance + (mode == SolveMode::nonlinear ? 1e-10 : 0.0);
   auto poly = [&](double r, const FacetSet& fs) {
     if (mode != SolveMode::linear || f.options().form != FixtureForm::linear) return r * c.exact_tolerance;
     if (f.options().conservative) return 0.0;
