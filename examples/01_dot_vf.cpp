@@ -45,9 +45,12 @@ int main(int argc, char** argv) {
       cfg.mode = mode;
       CycleSolver solver(robot, one<DotFixture>(target, eps, fo), cfg);
       const RunRecord a = run(solver, q0, approach_cycles, [](int, const ToolState&) { return OperatorInput{}; });
-      // Arrived: within the form's own accuracy (the polyhedron's ε/cos θ − ε for linear).
+      // Arrived: within the form's own accuracy (the polyhedron's ε/cos θ − ε for linear, the
+      // cutting planes' 1e-6 ε for exact, SLSQP's 1e-10 m feasibility for nonlinear).
       const auto& facets = static_cast<const DotFixture&>(solver.fixture(0)).facets();
-      const double form_err = mode == SolveMode::linear ? eps / std::cos(facets.coverage_angle) - eps : 1e-6 * eps;
+      const double form_err = mode == SolveMode::linear  ? eps / std::cos(facets.coverage_angle) - eps
+                              : mode == SolveMode::exact ? 1e-6 * eps
+                                                         : 1e-10;
       int arrive = -1;
       for (int k = 0; k < approach_cycles; ++k)
         if (arrive < 0 && a.residual[static_cast<std::size_t>(k)] <= form_err + 1e-15) arrive = k + 1;
