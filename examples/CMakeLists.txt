@@ -6,3 +6,12 @@ foreach(src ${example_sources})
   target_link_libraries(vfix_example_${name} PRIVATE vfix vfix_warnings)
   target_compile_definitions(vfix_example_${name} PRIVATE VFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# The examples are documentation: the test suite runs each one (exit 0 = its checks held).
+if(VFIX_BUILD_TESTS)
+  foreach(src ${example_sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_test(NAME "example: ${name}" COMMAND vfix_example_${name}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endforeach()
+endif()
