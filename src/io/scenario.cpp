@@ -99,13 +99,27 @@ std::optional<double> parse_double(std::string_view s) {
   return v;
 }
 
+/// Messages are one line: control characters (from keys or values) are escaped.
+std::string one_line(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else if (static_cast<unsigned char>(c) < 0x20) out += '?';
+    else out += c;
+  }
+  return out;
+}
+
 /// The error context: the file name and the failure function.
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
   [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-    if (path.empty()) throw ScenarioError(file_ + ": " + what);
-    throw ScenarioError(file_ + ": " + path + ": " + what);
+    if (path.empty()) throw ScenarioError(one_line(file_ + ": " + what));
+    throw ScenarioError(one_line(file_ + ": " + path + ": " + what));
   }
   const std::string& file() const { return file_; }
 
