@@ -85,7 +85,9 @@ TEST_CASE("active set: seeded random feasible QPs satisfy KKT (cold, warm, resum
       }
     }
   }
-  INFO("solves " << solves << " numerical_error " << failures);
+  // Printed on every run, for docs/solvers.md (the rate of numerical_error).
+  WARN("random feasible QPs: " << count << " problems, " << solves << " solves (cold, warm, half, resume), "
+                               << failures << " numerical_error");
   CHECK(failures <= solves / 1000);
   CHECK(warm_checked >= count - count / 1000 - 1);
   CHECK(resumed > count / 2);
