@@ -38,6 +38,7 @@ enum class Treat : std::uint8_t {
   none,
   facets,  ///< polyhedral rows (linear form), generated lazily
   cuts,    ///< tangent planes at v/‖v‖ until ‖v‖ ≤ r(1 + tol) (exact form)
+  band,    ///< shell in linear mode: the tangent plane at the current radial direction
   scalar   ///< k = 1: the row itself (halfspace, slab)
 };
 
@@ -470,6 +471,11 @@ void CycleSolver::Impl::plan_blocks(double slack) noexcept {
           p.r_eff = std::max(p.r_target, na - rec);
           p.r_rows = p.r_eff;
           p.allowance = p.r_eff * cfg.exact_tolerance;
+        } else if (facets && blk.shape == BlockShape::shell && cfg.shell_band) {
+          p.treat = Treat::band;  // ûᵀ(a + BΔq) ≤ r: the paper's tangent-plane band (Eq. 15)
+          p.r_eff = r;
+          p.r_rows = r;
+          p.allowance = 0.0;
         } else if (facets) {
           p.treat = Treat::facets;
           p.r_eff = r;
@@ -542,6 +548,9 @@ bool CycleSolver::Impl::append_row(QpProblem& pb, const RowTag& tag) noexcept {
     if (tag.kind == RowKind::inner) {
       d = -p.u;  // −ûᵀ(a + BΔq) ≤ −inner
       beta = -p.inner_eff;
+    } else if (p.treat == Treat::band) {
+      d = p.u;
+      beta = p.r_eff;
     } else if (tag.facet >= 0) {
       d.setZero();
       for (int i = 0; i < k; ++i) d[i] = blk.facets->directions(i, tag.facet);
@@ -612,6 +621,16 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
         }
         break;
       }
+      case Treat::band: {
+        if (p.u.dot(v) > p.r_eff + tol && !(p.scalar_used & 1u) && p.u.squaredNorm() > 0.0) {
+          tag.kind = RowKind::outer;
+          tag.facet = -1;
+          if (!append_row(pb, tag)) return -1;
+          p.scalar_used |= 1u;
+          ++added;
+        }
+        break;
+      }
       case Treat::scalar: {
         tag.kind = RowKind::outer;
         tag.facet = -1;
@@ -672,6 +691,9 @@ LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept
           std::uint8_t& used = facet_used[static_cast<std::size_t>(p.facet_offset + t.facet)];
           ok = !used;
           used = 1;
+        } else if (p.treat == Treat::band && t.facet < 0) {
+          ok = !(p.scalar_used & 1u) && p.u.squaredNorm() > 0.0;
+          if (ok) p.scalar_used |= 1u;
         } else if (p.treat == Treat::cuts && t.facet < 0) {
           ok = p.cuts < cfg.exact_max_rounds;
           if (ok) ++p.cuts;
@@ -702,6 +724,10 @@ LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept
           if (!append_row(pb, tag)) return LoopOutcome::rows_exhausted;
           used = 1;
         }
+      } else if (p.treat == Treat::band && p.u.squaredNorm() > 0.0 && !(p.scalar_used & 1u)) {
+        tag.facet = -1;
+        if (!append_row(pb, tag)) return LoopOutcome::rows_exhausted;
+        p.scalar_used |= 1u;
       } else if (p.treat == Treat::scalar) {
         tag.facet = -1;
         if (!(p.scalar_used & 1u)) {
@@ -1289,6 +1315,16 @@ bool CycleSolver::Impl::tighten(int f, double by) noexcept {
       } else if (blk.shape == BlockShape::slab) {
         pred = std::abs(v[0]);
         truth = std::abs(after.a[0]);
+      } else if (p.treat == Treat::band) {
+        // The band bounds ûᵀv, blind to the radial growth d²/2R of a tangential step d: if
+        // that is what failed, this block falls back to its exact form (cutting planes).
+        if (pass == 0 && t_norm <= blk.radius) continue;
+        const double e2 = std::max(0.0, t_norm - p_norm);
+        p.treat = Treat::cuts;
+        p.r_eff = std::max(p.r_eff - e2 - margin, p.inner_eff > 0.0 ? p.inner_eff : 0.0);
+        p.r_rows = p.r_eff;
+        any = true;
+        continue;
       } else {
         pred = p_norm;
         truth = t_norm;

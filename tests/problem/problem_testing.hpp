@@ -269,8 +269,9 @@ inline double allowance(const Geometry& g, const Fixture& f, SolveMode mode, con
     case Prim::direction: return poly(g.eps, static_cast<const DirectionFixture&>(f).facets()) + slack;
     case Prim::line: return poly(g.eps, static_cast<const LineFixture&>(f).facets()) + slack;
     case Prim::port_rcm: return poly(g.eps, static_cast<const PortRcmFixture&>(f).facets()) + slack;
-    case Prim::sphere_inside:
-    case Prim::sphere_surface:
+    case Prim::sphere_inside: return poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets()) + slack;
+    case Prim::sphere_surface:  // linear mode: the tangent band (CycleConfig::shell_band), exact to 2nd order
+      if (mode == SolveMode::linear && c.shell_band) return slack;
       return poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets()) + slack;
     case Prim::rcm_cone: return poly(g.eps, static_cast<const RcmConeFixture&>(f).facets()) + slack;
     case Prim::spin:

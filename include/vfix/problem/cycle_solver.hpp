@@ -63,6 +63,11 @@ struct CycleConfig {
   /// appended and the QP resumed until none is violated). false: every facet row up front,
   /// i.e. the full polyhedral QP (same result; for tests and benchmarks).
   bool lazy_rows = true;
+  /// Linear mode: a shell's outer side (sphere surface, Eq. 15) is the tangent plane at the
+  /// current radial direction, ûᵀ(a + BΔq) ≤ r — with the inner side's, the paper's tangent
+  /// band — instead of the facet polyhedron, whose error R(1/cos θ − 1) is far larger than
+  /// the band for a sphere of radius R. The band's error is second order (d²/2R for a step d).
+  bool shell_band = true;
   /// Start each cycle from the previous cycle's active rows (same order) and active bounds.
   bool warm_start = true;
   /// Cutting planes (exact mode, nonlinear-form fixtures, recovering fixtures, the step-norm
