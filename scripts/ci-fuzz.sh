@@ -10,7 +10,8 @@
 #
 # New inputs go to build/fuzz/work/<target>/ (the seed corpus fuzz/corpus/<target>/ is only
 # read). A crash, leak, timeout or sanitizer report leaves an artifact in
-# build/fuzz/artifacts/<target>/ and makes the script exit 1. To keep it as a regression
+# build/fuzz/artifacts/<target>/ (emptied at the start), fuzzing goes on (fork mode), and the
+# script exits 1 at the end. To keep it as a regression
 # test: copy the artifact to fuzz/regressions/<target>/ (test_fuzz_corpus.cpp replays it in
 # every build) and fix the bug.
 set -euo pipefail
@@ -34,22 +35,32 @@ for t in $targets; do build_targets+=("vfix_fuzz_$t"); done
 cmake --build "$build" --target "${build_targets[@]}" -j "$jobs"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+# Leaks inside third-party libraries that vfix cannot free (see the file for each entry).
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/fuzz/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 failed=()
 for t in $targets; do
   work="$build/work/$t"
   artifacts="$build/artifacts/$t"
+  rm -rf "$artifacts"
   mkdir -p "$work" "$artifacts"
   dict=()
   [[ -f "$root/fuzz/$t.dict" ]] && dict=(-dict="$root/fuzz/$t.dict")
   echo "ci-fuzz: $t for $seconds s"
-  if ! "$build/fuzz/vfix_fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-      -max_len=16384 -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" \
-      "$work" "$root/fuzz/corpus/$t" "$root/fuzz/regressions/$t" 2>"$build/fuzz-$t.log"; then
+  # Fork mode with -ignore_crashes: a finding is saved and fuzzing goes on (so that one known
+  # bug does not hide the others); findings are counted from the artifacts afterwards.
+  "$build/fuzz/vfix_fuzz_$t" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
+      -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+      -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" \
+      "$work" "$root/fuzz/corpus/$t" "$root/fuzz/regressions/$t" 2>"$build/fuzz-$t.log" || true
+  found=$(find "$artifacts" -type f | wc -l)
+  if [[ "$found" -gt 0 ]]; then
     failed+=("$t")
-    echo "ci-fuzz: $t FAILED; see $build/fuzz-$t.log and $artifacts/" >&2
+    echo "ci-fuzz: $t: $found finding(s) in $artifacts/ (log: $build/fuzz-$t.log)" >&2
+    grep -hE "invariant broken|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error|SUMMARY" \
+      "$build/fuzz-$t.log" | sort | uniq -c | sed "s/^/ci-fuzz: $t /" >&2 || true
   fi
-  grep -E "^stat::number_of_executed_units|^stat::new_units_added|^stat::peak_rss_mb" "$build/fuzz-$t.log" | sed "s/^/ci-fuzz: $t /" || true
+  grep -E "^#[0-9]+: cov: .* exec/s" "$build/fuzz-$t.log" | tail -1 | sed "s/^/ci-fuzz: $t last: /" || true
 done
 if [[ ${#failed[@]} -gt 0 ]]; then
   echo "ci-fuzz: findings in: ${failed[*]}" >&2

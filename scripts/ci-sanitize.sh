@@ -30,6 +30,8 @@ cmake --build "$build" -j "$jobs"
 # Leak checking needs ptrace-free execution; it is on unless the environment says otherwise.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# Leaks inside third-party libraries that vfix cannot free (see the file for each entry).
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/fuzz/lsan.supp:print_suppressions=0}
 export VFIX_PROPERTY_COUNT=${VFIX_PROPERTY_COUNT:-2000}
 
 args=(--test-dir "$build" --output-on-failure -j "$jobs" --timeout "$timeout")

@@ -199,14 +199,15 @@ TEST_CASE("property checker: the step-norm bound, the dead band and the position
   CHECK(has_kind(v, ViolationKind::position_limit));
 }
 
-// ---- regressions found by the property runner (bugs in src/problem; see docs/reliability.md)
+// ---- regressions found by the property runner (see docs/reliability.md)
 
-TEST_CASE("regression: an ok step respects CycleConfig::step_norm_max", "[known-bug][regression]") {
-  // Found by vfix_property_runner (e.g. --seed 20181206 --case 7). The step-norm bound is
-  // enforced by cutting planes, at most exact_max_rounds of them; when they run out the loop
-  // reports "solved" and verify() does not check the norm, so the step is sent with
-  // ‖dq‖ > step_norm_max. Here: three_link, no fixture, default settings (20 rounds):
-  // ‖dq‖ = 1.00002e-5 for a bound of 1e-5; with exact_max_rounds = 3, 30 % above it.
+TEST_CASE("regression: an ok step respects CycleConfig::step_norm_max", "[regression]") {
+  // Found by vfix_property_runner (e.g. --seed 20181206 --case 7, at commit c2a8fd3): the
+  // step-norm bound was enforced by cutting planes only, at most exact_max_rounds of them; when
+  // they ran out the loop reported "solved" and verify() did not check the norm, so the step
+  // was sent with ‖dq‖ > step_norm_max. Here: three_link, no fixture, default settings
+  // (20 rounds): ‖dq‖ was 1.00002e-5 for a bound of 1e-5; with 3 rounds up to 30 % above it.
+  // Fixed since in the problem layer (enforce_step_norm and a check in verify()).
   RobotModel model = rel_test::three_link();
   const VecX q = VecX::Constant(model.dof(), 0.3);
   OperatorInput in;

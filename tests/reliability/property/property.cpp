@@ -859,7 +859,7 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
           static const char* mode_names[] = {"linear", "nonlinear", "exact"};
           const std::string cause = std::string(vfix::to_string(r.status)) + "/qp " +
                                     std::string(vfix::to_string(r.qp_status)) + "/" +
-                                    mode_names[static_cast<int>(cfg.mode)];
+                                    mode_names[static_cast<int>(cfg.mode)] + "/input " + in_how;
           if (r.status == CycleStatus::infeasible && !opt.dump_dir.empty()) {
             const std::string path = opt.dump_dir + "/" + numbered("case", static_cast<long long>(ci)) +
                                      numbered("_cycle", c) + ".json";

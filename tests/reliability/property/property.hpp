@@ -130,7 +130,7 @@ struct RunSummary {
   /// rather than motion (liveness, not safety).
   std::array<std::int64_t, 7> feasible_holds{};
   std::int64_t feasible_cycles = 0;
-  /// Those holds by "status/qp_status/mode", with the first case of each.
+  /// Those holds by "status/qp status/mode/input kind", with the first case of each.
   std::map<std::string, std::pair<std::int64_t, std::int64_t>> feasible_hold_causes;
   CycleChecker::Stats stats;
   std::int64_t violation_count = 0;
