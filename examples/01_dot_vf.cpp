@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
                                                          : 1e-10;
       int arrive = -1;
       for (int k = 0; k < approach_cycles; ++k)
-        if (arrive < 0 && a.residual[static_cast<std::size_t>(k)] <= form_err + 1e-15) arrive = k + 1;
+        if (arrive < 0 && a.residual[static_cast<std::size_t>(k)] <= form_err + 1e-12) arrive = k + 1;
       const RunRecord h = run(solver, a.q.back(), hold_cycles, [&](int, const ToolState&) {
         OperatorInput in;
         in.linear = 1e-3 * cfg.dt * u;  // 1 mm/s outward

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
       const RunRecord a = run(solver, q0, approach_cycles, [](int, const ToolState&) { return OperatorInput{}; });
       int arrive = -1;
       for (int k = 0; k < approach_cycles; ++k)
-        if (arrive < 0 && a.residual[static_cast<std::size_t>(k)] <= form_err + 1e-15) arrive = k + 1;
+        if (arrive < 0 && a.residual[static_cast<std::size_t>(k)] <= form_err + 1e-12) arrive = k + 1;
       const Vec3 away = target.cross(perp).normalized();  // turning about it moves the axis off
       const RunRecord h = run(solver, a.q.back(), hold_cycles, [&](int, const ToolState&) {
         OperatorInput in;
