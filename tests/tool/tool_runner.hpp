@@ -18,13 +18,21 @@ struct ToolRun {
   std::string out, err;
 };
 
+/// A directory for this test process, removed at exit (kept when VFIX_KEEP_TEMP is set, to
+/// look at the files of a failing case).
 inline std::filesystem::path temp_dir() {
-  static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("vfix_tool_tests_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  struct Dir {
+    std::filesystem::path path;
+    Dir() : path(std::filesystem::temp_directory_path() / ("vfix_tool_tests_" + std::to_string(::getpid()))) {
+      std::filesystem::create_directories(path);
+    }
+    ~Dir() {
+      std::error_code ec;
+      if (!std::getenv("VFIX_KEEP_TEMP")) std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Dir dir;
+  return dir.path;
 }
 
 inline std::string read_text(const std::filesystem::path& p) {
