@@ -174,7 +174,7 @@ struct CycleSolver::Impl {
   // -- cycle pieces (all noexcept, allocation-free)
   void fill_state(const Eigen::Ref<const VecX>& q, ToolState& s) noexcept;
   bool linearize_all(const ToolState& s) noexcept;
-  void build_bounds(const Eigen::Ref<const VecX>& q) noexcept;
+  bool build_bounds(const Eigen::Ref<const VecX>& q, bool relax) noexcept;
   void build_objective(const ToolState& s, const OperatorInput& in) noexcept;
   void plan_blocks(double slack) noexcept;
   bool near_outside = false;  // some block is outside its form by less than the planning slack
@@ -352,18 +352,42 @@ bool CycleSolver::Impl::linearize_all(const ToolState& s) noexcept {
   return true;
 }
 
-void CycleSolver::Impl::build_bounds(const Eigen::Ref<const VecX>& q) noexcept {
+bool CycleSolver::Impl::build_bounds(const Eigen::Ref<const VecX>& q, bool relax) noexcept {
   // Increment limits ±q̇_max·scale·dt, intersected with the position limits. A joint outside
-  // its limits is brought back at most at the increment limit (the bound is clamped into
-  // [−step, step]), so a start outside the limits does not make the QP infeasible by itself.
+  // its limits is brought back as fast as its increment limit allows (the bound is clamped
+  // into [−step, step], so the box is never empty); relax: only "not further out" (the bound
+  // on that side is 0), for when the hard fixtures cannot follow the forced return.
+  // Returns whether some joint is outside its limits.
+  bool outside = false;
   for (int k = 0; k < n; ++k) {
     const double step = model.velocity_limits()[k] * cfg.velocity_scale * cfg.dt;
     const double lo = model.lower_limits()[k] - q[k];
     const double hi = model.upper_limits()[k] - q[k];
     lb[k] = std::clamp(std::max(-step, lo), -step, step);
     ub[k] = std::clamp(std::min(step, hi), -step, step);
+    // relax: the return becomes a heavily weighted objective term w(Δq_k − forced_k)², so
+    // the joint comes back as fast as the hard fixtures let it.
+    double forced = 0.0;
+    if (lo > 0.0) {
+      outside = true;
+      forced = lb[k];
+      if (relax) lb[k] = 0.0;
+    }
+    if (hi < 0.0) {
+      outside = true;
+      forced = ub[k];
+      if (relax) ub[k] = 0.0;
+    }
+    if (relax && forced != 0.0) {
+      double h = 1.0;
+      for (int i = 0; i < n; ++i) h = std::max(h, H_main(i, i));
+      const double w = 1e3 * h;
+      H_main(k, k) += w;
+      g_main[k] -= w * forced;
+    }
     if (lb[k] > ub[k]) lb[k] = ub[k];  // limits narrower than nothing: pin (rounding)
   }
+  return outside;
 }
 
 void CycleSolver::Impl::build_objective(const ToolState& s, const OperatorInput& in) noexcept {
@@ -1397,15 +1421,23 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     res.solve_time_s = 0.0;
     return res;
   }
-  build_bounds(q);
+  const bool joints_outside = build_bounds(q, false);
   build_objective(res.before, in);
   plan_blocks(cfg.verify_tolerance + cfg.second_order_tolerance);
 
   CycleStatus st = CycleStatus::solver_failure;
-  switch (cfg.mode) {
-    case SolveMode::linear:
-    case SolveMode::exact: st = solve_qp_modes(); break;
-    case SolveMode::nonlinear: st = solve_nonlinear(); break;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    switch (cfg.mode) {
+      case SolveMode::linear:
+      case SolveMode::exact: st = solve_qp_modes(); break;
+      case SolveMode::nonlinear: st = solve_nonlinear(); break;
+    }
+    if (st != CycleStatus::infeasible || !joints_outside || attempt > 0) break;
+    // A joint outside its limits cannot be brought back at full rate with the hard
+    // fixtures kept: keep it from going further out instead, and try again.
+    res.conflicting.clear();
+    build_bounds(q, true);
+    plan_blocks(cfg.verify_tolerance + cfg.second_order_tolerance);
   }
   if (st == CycleStatus::ok) st = enforce_step_norm();
   res.solve_time_s = std::chrono::duration<double>(solve_time).count();

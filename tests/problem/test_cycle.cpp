@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include "problem_testing.hpp"
@@ -408,4 +409,38 @@ TEST_CASE("exact mode agrees with the nonlinear (SLSQP) mode", "[problem][proper
     }
   }
   WARN("exact vs SLSQP: worst relative objective difference " << worst);
+}
+
+TEST_CASE("a joint outside its limits comes back as fast as the hard fixtures allow", "[problem]") {
+  // Three-link arm (redundant for the planar tip position): j1 starts 0.05 rad beyond +π while
+  // a dot holds the tip. The forced return (1 mrad per cycle) would move the tip; the cycle
+  // brings j1 back while j2, j3 keep the tip on the dot.
+  const RobotModel robot = three_link_arm();
+  for (SolveMode mode : {SolveMode::linear, SolveMode::exact, SolveMode::nonlinear}) {
+    VecX q(3);
+    q << std::numbers::pi + 0.05, -1.2, 0.9;
+    const Vec3 tip = state_at(robot, q).tip;
+    CycleConfig cfg;
+    cfg.mode = mode;
+    CycleSolver solver(robot, list(std::make_unique<DotFixture>(tip, 1e-6)), cfg);
+    INFO(mode_name(mode));
+    for (int k = 0; k < 200; ++k) {
+      const CycleResult& r = solver.step(q, OperatorInput{});
+      REQUIRE(r.status == CycleStatus::ok);
+      REQUIRE(r.dq[0] <= 0.0);                              // never further out
+      REQUIRE(r.residuals[0] <= 1e-6 * 0.04 + 1.1e-8);       // the dot is kept
+      q += r.dq;
+    }
+    CHECK(q[0] <= std::numbers::pi + 1e-12);  // back inside (0.05 rad at ≤ 1 mrad per cycle)
+  }
+  // not redundant (Cartesian tool, x beyond its limit, a dot on the tip): it cannot come
+  // back without leaving the dot, so it stays — not further out, not a hold
+  const RobotModel cart = cartesian_tool();
+  VecX q = VecX::Zero(6);
+  q[0] = 0.501;
+  CycleSolver solver(cart, list(std::make_unique<DotFixture>(state_at(cart, q).tip, 1e-6)), CycleConfig{});
+  const CycleResult& r = solver.step(q, OperatorInput{});
+  CHECK(r.status == CycleStatus::ok);
+  CHECK(r.dq[0] <= 1e-6 * 0.04 + 1e-12);
+  CHECK(r.dq[0] >= -1.1e-6);
 }
