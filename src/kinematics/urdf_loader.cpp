@@ -18,12 +18,35 @@
 #include <console_bridge/console.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
+#include <cstdio>
 
 namespace vfix {
 namespace {
 
+/// Error messages are one line: names taken from the file may hold control characters
+/// (a newline in a link name), which are shown escaped.
+std::string escape_controls(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (u < 0x20 || u == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      out += hex;
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
 [[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw std::invalid_argument(source + ": " + what);
+  throw std::invalid_argument(escape_controls(source + ": " + what));
 }
 
 std::string in_quotes(std::string_view s) {
@@ -242,7 +265,12 @@ RobotModel load_urdf_string(const std::string& xml, std::string_view tip, std::s
                             std::string source) {
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) fail(source, "the URDF text is empty");
   const urdf::ModelInterfaceSharedPtr model = parse(xml, source);
-  return build(*model, tip, base, source);
+  try {
+    return build(*model, tip, base, source);
+  } catch (const std::invalid_argument& e) {
+    // RobotModel's own checks quote names from the file too: keep the message one line.
+    throw std::invalid_argument(escape_controls(e.what()));
+  }
 }
 
 RobotModel load_urdf_file(const std::string& path, std::string_view tip, std::string_view base) {
