@@ -671,18 +671,21 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
     const int count = fx.block_count();
     fx.linearize(before_, std::span<ConstraintBlock>(blocks_.data(), static_cast<std::size_t>(count)));
     double allowance = 0.0;
+    // Nonlinear mode: SLSQP's feasibility test on the norms, 1e-10 per block (every shape).
+    const double sqp_slack = cfg.mode == SolveMode::nonlinear ? 1e-10 : 0.0;
     for (int b = 0; b < count; ++b) {
       const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
+      allowance = std::max(allowance, sqp_slack);
       if (blk.shape != BlockShape::ball && blk.shape != BlockShape::shell) continue;
       const double rad = std::max(blk.radius, 0.0);
+      const double cuts = std::max(rad, blk.a.head(blk.dim).norm()) * cfg.exact_tolerance + sqp_slack;
       if (linear_mode && blk.facets) {
         if (!blk.conservative) allowance = std::max(allowance, rad / std::cos(blk.facets->coverage_angle) - rad);
       } else {
-        allowance = std::max(allowance, std::max(rad, blk.a.head(blk.dim).norm()) * cfg.exact_tolerance);
+        allowance = std::max(allowance, cuts);
       }
       // A ball that starts outside its polytope is brought back by cutting planes.
-      if (linear_mode && blk.facets)
-        allowance = std::max(allowance, std::max(rad, blk.a.head(blk.dim).norm()) * cfg.exact_tolerance);
+      if (linear_mode && blk.facets) allowance = std::max(allowance, cuts);
     }
     const double bound = std::max(allowance, before) + cfg.verify_tolerance + cfg.second_order_tolerance;
     const double margin = after - bound;

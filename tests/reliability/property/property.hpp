@@ -63,6 +63,7 @@ struct Violation {
 ///               = 0                 conservative facets, halfspace, slab
 ///               = max(r, ‖a‖) · exact_tolerance   cutting planes (exact mode, nonlinear form,
 ///                                                 nonlinear mode)
+///     + 1e-10 for every block in nonlinear mode (SLSQP's feasibility test on the norms)
 /// (θ the facet set's coverage angle, r the block radius, a the block value at Δq = 0).
 class CycleChecker {
  public:
