@@ -6,6 +6,12 @@
 ///                 q_min ≤ q + Δq ≤ q_max,  |Δq_k| ≤ q̇_max,k · dt,  ‖Δq‖ ≤ step_norm_max
 /// then an independent verification of the step by forward kinematics.
 /// CONTRACT between the problem layer and the control layer (issue 4 / issue 5).
+///
+/// The forms of the fixtures per mode, lazy facet rows and cutting planes, the recovery of a
+/// fixture violated at q (never worse, as fast as the limits allow), conflicts (the fixtures
+/// named from the QP's certificate), and the acceptance rule of the verification
+/// (true residual ≤ max(stated linearization error + verify_tolerance +
+/// second_order_tolerance, residual before)) are described in docs/cycle.md.
 
 #include <memory>
 #include <string_view>
@@ -129,7 +135,10 @@ class CycleSolver {
   CycleSolver(CycleSolver&&) noexcept;
   CycleSolver& operator=(CycleSolver&&) noexcept;
 
-  /// Real-time: one cycle at joint positions q. No allocation, no exception.
+  /// One cycle at joint positions q (size dof()) with the operator's wanted motion. Never
+  /// throws; any hold (status != ok) sends Δq = 0. Real-time in linear and exact mode: no
+  /// allocation. Nonlinear mode calls NLopt, which allocates: not real-time.
+  /// The result stays valid until the next call.
   const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& input) noexcept;
 
   /// The QP of the last cycle (linear and exact modes), e.g. to dump a failing cycle as JSON.
