@@ -483,7 +483,11 @@ void CycleSolver::Impl::plan_blocks(double slack) noexcept {
             for (int i = 0; i < k; ++i) d += N(i, j) * blk.a[i];
             gauge = std::max(gauge, d);
           }
-          outside = gauge > r_rows + tol + slack;
+          // Outside the polytope but inside the ball it is stated to lie in (r_rows / cos θ):
+          // within the form's tolerance, so not recovering; its rows move it back in. (This
+          // matters for fixtures whose block basis turns with the state, as the port RCM's:
+          // last cycle's vertex at r/cos θ is this cycle's facet direction.)
+          outside = gauge > r_rows + tol + slack && na > r_rows / cos_t + tol + slack;
           near_outside = near_outside || gauge > r_rows + tol;
         } else {
           outside = na > r * (1.0 + cfg.exact_tolerance) + tol + slack;
