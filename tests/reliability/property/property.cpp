@@ -676,7 +676,14 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
     for (int b = 0; b < count; ++b) {
       const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
       allowance = std::max(allowance, sqp_slack);
-      if (blk.shape != BlockShape::ball && blk.shape != BlockShape::shell) continue;
+      if (blk.shape != BlockShape::ball && blk.shape != BlockShape::shell) {
+        // A half-space or slab violated at the start is recovered by the stage that brings
+        // every violated block back with cutting-plane accuracy: r_eff · exact_tolerance.
+        const double m0 = blk.shape == BlockShape::slab ? std::abs(blk.a[0]) : blk.a[0];
+        const double rad = std::max(blk.radius, 0.0);
+        if (m0 > rad) allowance = std::max(allowance, m0 * cfg.exact_tolerance + sqp_slack);
+        continue;
+      }
       const double rad = std::max(blk.radius, 0.0);
       const double cuts = std::max(rad, blk.a.head(blk.dim).norm()) * cfg.exact_tolerance + sqp_slack;
       if (linear_mode && blk.facets) {
@@ -863,7 +870,7 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
           const std::string cause = std::string(vfix::to_string(r.status)) + "/qp " +
                                     std::string(vfix::to_string(r.qp_status)) + "/" +
                                     mode_names[static_cast<int>(cfg.mode)] + "/input " + in_how;
-          if (r.status == CycleStatus::infeasible && !opt.dump_dir.empty()) {
+          if ((r.status == CycleStatus::infeasible || r.status == CycleStatus::solver_failure) && !opt.dump_dir.empty()) {
             const std::string path = opt.dump_dir + "/" + numbered("case", static_cast<long long>(ci)) +
                                      numbered("_cycle", c) + ".json";
             try {

@@ -63,6 +63,7 @@ struct Violation {
 ///               = 0                 conservative facets, halfspace, slab
 ///               = max(r, ‖a‖) · exact_tolerance   cutting planes (exact mode, nonlinear form,
 ///                                                 nonlinear mode)
+///               = |a| · exact_tolerance   a half-space or slab violated at the start (recovery)
 ///     + 1e-10 for every block in nonlinear mode (SLSQP's feasibility test on the norms)
 /// (θ the facet set's coverage angle, r the block radius, a the block value at Δq = 0).
 class CycleChecker {
@@ -111,8 +112,9 @@ struct RunnerOptions {
   bool nonlinear = true;         ///< also draw SolveMode::nonlinear cases
   int max_reports = 20;          ///< violations printed in full
   std::string data_dir;          ///< holds urdf/{retinal_robot,three_link,panda}.urdf
-  /// If set: the last QP of every cycle that answered `infeasible` although the zero step
-  /// was feasible is written there as case<I>_cycle<C>.json (solvers/qp_json.hpp).
+  /// If set: the last QP of every cycle that answered `infeasible` or `solver_failure`
+  /// although the zero step was feasible is written there as case<I>_cycle<C>.json
+  /// (solvers/qp_json.hpp; `vfix qp` reads it).
   std::string dump_dir;
 };
 

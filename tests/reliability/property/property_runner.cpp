@@ -26,7 +26,7 @@ void usage(std::ostream& os) {
         "  --no-nonlinear  do not draw SolveMode::nonlinear cases\n"
         "  --max-reports K violations printed in full (default 20)\n"
         "  --data DIR      directory holding urdf/*.urdf (default: the source tree's data/)\n"
-        "  --dump-qp DIR   write the QP of every 'infeasible' answer to a feasible cycle to DIR\n";
+        "  --dump-qp DIR   write the QP of every infeasible / solver_failure answer to a feasible cycle to DIR\n";
 }
 
 bool parse_int(const std::string& s, long long& out) {

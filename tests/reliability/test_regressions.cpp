@@ -1,0 +1,40 @@
+// Regressions found by the property runner and by fuzzing, in other layers (issue 7). Each
+// names how it was found and how to replay it; "[known-bug]" ones fail until the owner fixes
+// the bug (docs/reliability.md lists them).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "reliability_helpers.hpp"
+#include "vfix/solvers/active_set_qp.hpp"
+#include "vfix/solvers/qp_json.hpp"
+
+using namespace vfix;
+
+TEST_CASE("regression: a box-constrained QP with a nearly singular Hessian is solved", "[known-bug][regression]") {
+  // Found by vfix_property_runner --seed 20181206 --case 123 --dump-qp DIR: the retinal robot
+  // at q = 0 (j3 and j6 both move the tip along z, so H is singular up to the damping 1e-8 next
+  // to entries of 1e5), position weight 7e4, no fixture: only the increment bounds. The zero
+  // step is feasible, NLopt solves it (`vfix qp FILE --solver nlopt`), ActiveSetQp answers
+  // max_iterations after 1 iteration, and the cycle holds (solver_failure) on every cycle.
+  // 1.4 % of the feasible cycles with ordinary inputs in the long run end like this.
+  const QpProblem pb = read_qp_json(rel_test::source_path("fuzz/corpus/qp_json/box_nearly_singular_hessian.json"));
+  const int n = pb.n;
+  REQUIRE(n == 6);
+  ActiveSetQp solver(n, 0, 0);
+  const QpResult& r = solver.solve(pb);
+  INFO("status " << to_string(r.status) << ", iterations " << r.iterations);
+  REQUIRE(r.status == QpStatus::solved);
+  // KKT of a box QP: the gradient is ≥ 0 at a lower bound, ≤ 0 at an upper one, 0 inside.
+  const VecX grad = pb.H.topLeftCorner(n, n) * r.x.head(n) + pb.g.head(n);
+  const double scale = 1.0 + pb.g.head(n).cwiseAbs().maxCoeff();
+  for (int k = 0; k < n; ++k) {
+    INFO("k " << k << ": x " << r.x[k] << " in [" << pb.lb[k] << ", " << pb.ub[k] << "], gradient " << grad[k]);
+    CHECK(r.x[k] >= pb.lb[k] - 1e-12);
+    CHECK(r.x[k] <= pb.ub[k] + 1e-12);
+    const bool at_lb = r.x[k] <= pb.lb[k] + 1e-12, at_ub = r.x[k] >= pb.ub[k] - 1e-12;
+    if (!at_lb) CHECK(grad[k] <= 1e-6 * scale);
+    if (!at_ub) CHECK(grad[k] >= -1e-6 * scale);
+  }
+}
