@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The long mode of the randomized safety-property runner (issue 7): ≥ 10^6 cycles.
 #
-#   scripts/property-long.sh [CASES]    CASES (default 150000, about 10^6 cycles)
+#   scripts/property-long.sh [CASES]    CASES (default 1000000, about 7·10^6 cycles, ~3 min)
 #
 # Environment: VFIX_SEED (default 20181206), VFIX_BUILD_DIR (default build/release),
 # VFIX_JOBS (default 2). Builds vfix_property_runner in Release, runs it at low priority,
@@ -10,7 +10,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${VFIX_BUILD_DIR:-$root/build/release}
-cases=${1:-150000}
+cases=${1:-1000000}
 seed=${VFIX_SEED:-20181206}
 jobs=${VFIX_JOBS:-2}
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -56,7 +56,7 @@ constexpr double kPi = std::numbers::pi;
 /// Upper bound on the cycles of a whole scenario (guards against absurd durations).
 constexpr std::int64_t kMaxCycles = 100'000'000;
 /// Upper bound on facet resolutions (rows of the linear form).
-constexpr int kMaxFacets = 360;
+constexpr int kMaxFacets = FixtureOptions::max_facets;
 
 std::string join_path(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);

@@ -95,12 +95,16 @@ void check_config(const CycleConfig& c) {
   finite_nonneg("position_weight", c.position_weight);
   finite_nonneg("orientation_weight", c.orientation_weight);
   finite_nonneg("damping", c.damping);
-  if (!std::isfinite(c.velocity_scale) || c.velocity_scale <= 0.0)
-    bad("velocity_scale", "a finite fraction > 0", c.velocity_scale);
+  if (c.mode != SolveMode::linear && c.mode != SolveMode::nonlinear && c.mode != SolveMode::exact)
+    bad("mode", "linear, nonlinear or exact", static_cast<int>(c.mode));
+  if (!std::isfinite(c.velocity_scale) || c.velocity_scale <= 0.0 || c.velocity_scale > 1.0)
+    bad("velocity_scale", "a fraction in (0, 1] of the URDF velocity limits", c.velocity_scale);
+  if (c.tip_link < -1) bad("tip_link", "a link index >= 0, or -1 for the chain's tip", c.tip_link);
   if (!std::isfinite(c.step_norm_max)) bad("step_norm_max", "a finite number (<= 0: none)", c.step_norm_max);
   finite_nonneg("dead_band", c.dead_band);
   if (!c.tip_point.allFinite()) throw std::invalid_argument("CycleConfig.tip_point: expected finite coordinates");
-  if (!c.tool_axis.allFinite() || !(c.tool_axis.norm() > 1e-12))
+  // The largest entry, not the norm: ‖(1e200, 1e200, 0)‖ overflows, and normalized() of it is 0.
+  if (!c.tool_axis.allFinite() || !(c.tool_axis.cwiseAbs().maxCoeff() > 0.0))
     throw std::invalid_argument("CycleConfig.tool_axis: expected a finite non-zero direction");
   if (!std::isfinite(c.verify_tolerance) || c.verify_tolerance <= 0.0)
     bad("verify_tolerance", "a finite number > 0 [m or rad]", c.verify_tolerance);
@@ -216,7 +220,8 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
   if (tip_link >= links)
     throw std::invalid_argument("CycleConfig.tip_link: expected a link index in [0, " + std::to_string(links - 1) +
                                 "] or -1, got " + std::to_string(cfg.tip_link));
-  tool_axis = cfg.tool_axis.normalized();
+  tool_axis = cfg.tool_axis / cfg.tool_axis.cwiseAbs().maxCoeff();  // no overflow, no underflow
+  tool_axis.normalize();
   step_norm = cfg.step_norm_max > 0.0 ? cfg.step_norm_max : 0.0;
 
   first_block.assign(fixtures.size() + 1, 0);

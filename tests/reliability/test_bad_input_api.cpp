@@ -114,9 +114,11 @@ std::vector<std::unique_ptr<Fixture>> one(std::unique_ptr<Fixture> f) {
 
 }  // namespace
 
-TEST_CASE("bad input, fixtures: huge finite directions are rejected or normalized, never zeroed", "[known-bug][!mayfail]") {
-  // A direction whose norm overflows (‖v‖ = inf) must not become the zero vector.
-  const Vec3 huge(1e200, 1e200, 0.0), p = Vec3::Zero();
+TEST_CASE("bad input, fixtures: huge finite directions are rejected or normalized, never zeroed", "[regression]") {
+  // A direction whose norm overflows (‖v‖ = inf) or underflows must not become zero.
+  const Vec3 p = Vec3::Zero();
+  for (const Vec3 huge : {Vec3(1e200, 1e200, 0.0), Vec3(1e-200, 0.0, 1e-200), Vec3(0.0, 4.9e-324, 0.0)}) {
+  INFO("direction " << huge.transpose());
   auto unit_or_throws = [](const char* what, auto make, auto get) {
     INFO(what);
     try {
@@ -133,6 +135,7 @@ TEST_CASE("bad input, fixtures: huge finite directions are rejected or normalize
   unit_or_throws("spin", [&] { return SpinFixture(huge, 1e-3); }, [](const SpinFixture& f) { return f.direction(); });
   unit_or_throws("plane", [&] { return PlaneFixture(p, huge, PlaneSide::on, 1e-3); }, [](const PlaneFixture& f) { return f.normal(); });
   unit_or_throws("rcm_cone", [&] { return RcmConeFixture(p, huge, 0.5, 1e-3, 0.1); }, [](const RcmConeFixture& f) { return f.axis(); });
+  }
 }
 
 TEST_CASE("bad input, fixtures: option gaps (weights, recovery steps, facet counts)") {
@@ -156,11 +159,10 @@ TEST_CASE("bad input, fixtures: option gaps (weights, recovery steps, facet coun
   });
 }
 
-TEST_CASE("bad input, fixtures: facet counts have an upper bound", "[known-bug][.slow-if-broken]") {
-  // The scenario format caps facets at 360; the API does not: a typo (facets_n = 120000)
-  // builds 180000 normals and runs the coverage computation for minutes instead of failing.
-  // Expected: std::invalid_argument naming "facets" (hidden test: it hangs while the bug is
-  // there; run it with `vfix_tests_reliability "[known-bug]"`).
+TEST_CASE("bad input, fixtures: facet counts have an upper bound", "[regression]") {
+  // The scenario format caps facets at 360; the API did not: a typo (facets_n = 120000)
+  // built 180000 normals and ran the coverage computation for minutes instead of failing.
+  // Now FixtureOptions::max_facets bounds both counts.
   FixtureOptions o;
   o.label = "typo";
   o.facets_n = 120000;
@@ -207,7 +209,7 @@ TEST_CASE("bad input, CycleConfig: every field out of range is rejected with its
   });
 }
 
-TEST_CASE("bad input, CycleConfig: values the header rules out are not accepted silently", "[known-bug][!mayfail]") {
+TEST_CASE("bad input, CycleConfig: values the header rules out are not accepted silently", "[regression]") {
   const RobotModel model = rel_test::retinal();
   auto with = [&](auto change) {
     return [&model, change] {
@@ -222,11 +224,33 @@ TEST_CASE("bad input, CycleConfig: values the header rules out are not accepted 
       {"velocity_scale 5", with([](CycleConfig& c) { c.velocity_scale = 5.0; }), {"CycleConfig.velocity_scale"}},
       // "−1: the chain's tip": −5 is silently read as −1.
       {"tip_link -5", with([](CycleConfig& c) { c.tip_link = -5; }), {"CycleConfig.tip_link"}},
-      // ‖(1e200, 1e200, 0)‖ overflows: normalized() gives the zero vector, and every axis-based
-      // fixture then sees a zero shaft axis.
-      {"tool_axis huge", with([](CycleConfig& c) { c.tool_axis = Vec3(1e200, 1e200, 0.0); }), {"CycleConfig.tool_axis"}},
       {"mode out of the enum", with([](CycleConfig& c) { c.mode = static_cast<SolveMode>(7); }), {"CycleConfig.mode"}},
   });
+}
+
+TEST_CASE("bad input, CycleConfig: a huge or tiny tool axis is normalized, never zeroed", "[regression]") {
+  // ‖(1e200, 1e200, 0)‖ overflows: normalized() gave the zero vector, and every axis-based
+  // fixture then saw a zero shaft axis. Scaled first, it is the same axis as (1, 1, 0).
+  const RobotModel model = rel_test::retinal();
+  const int n = model.dof();
+  auto run = [&](const Vec3& axis) {
+    CycleConfig c;
+    c.tool_axis = axis;
+    CycleSolver s(model, one(std::make_unique<DirectionFixture>(Vec3(0.3, 0.2, 1.0), 0.05)), c);
+    OperatorInput in;
+    in.angular = Vec3(0.0, 1e-3, 0.0);
+    const CycleResult& r = s.step(VecX::Zero(n), in);
+    return std::pair{r.dq, r.after.axis};
+  };
+  const auto [dq_ref, axis_ref] = run(Vec3(1.0, 1.0, 0.0));
+  REQUIRE(std::abs(axis_ref.norm() - 1.0) < 1e-12);
+  for (const Vec3 axis : {Vec3(1e200, 1e200, 0.0), Vec3(1e-200, 1e-200, 0.0), Vec3(-0.0, 0.0, 1e-310)}) {
+    INFO("axis " << axis.transpose());
+    const auto [dq, after_axis] = run(axis);
+    CHECK(dq.allFinite());
+    CHECK(std::abs(after_axis.norm() - 1.0) < 1e-12);
+    if (axis.x() > 0.0) CHECK((dq - dq_ref).cwiseAbs().maxCoeff() <= 1e-15);
+  }
 }
 
 TEST_CASE("bad input, CycleSolver: user fixtures that break the block contract are rejected at setup") {

@@ -1,6 +1,5 @@
 // Regressions found by the property runner and by fuzzing, in other layers (issue 7). Each
-// names how it was found and how to replay it; "[known-bug]" ones fail until the owner fixes
-// the bug (docs/reliability.md lists them).
+// names how it was found and how to replay it.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -12,13 +11,15 @@
 
 using namespace vfix;
 
-TEST_CASE("regression: a box-constrained QP with a nearly singular Hessian is solved", "[known-bug][regression]") {
+TEST_CASE("regression: a box-constrained QP with a nearly singular Hessian is solved", "[regression]") {
   // Found by vfix_property_runner --seed 20181206 --case 123 --dump-qp DIR: the retinal robot
   // at q = 0 (j3 and j6 both move the tip along z, so H is singular up to the damping 1e-8 next
   // to entries of 1e5), position weight 7e4, no fixture: only the increment bounds. The zero
   // step is feasible, NLopt solves it (`vfix qp FILE --solver nlopt`), ActiveSetQp answers
-  // max_iterations after 1 iteration, and the cycle holds (solver_failure) on every cycle.
-  // 1.4 % of the feasible cycles with ordinary inputs in the long run end like this.
+  // max_iterations after 1 iteration, and the cycle held (solver_failure) on every cycle:
+  // 1.4 % of the feasible cycles with ordinary inputs in the long run ended like this. The
+  // proximal refinement's ρ floor (1e-5 of max Hᵢᵢ) lay above H's small eigenvalues (1e-3,
+  // 2e-2), so the passes contracted by 0.9996; QpSettings::regularization_min is now 1e-8.
   const QpProblem pb = read_qp_json(rel_test::source_path("fuzz/corpus/qp_json/box_nearly_singular_hessian.json"));
   const int n = pb.n;
   REQUIRE(n == 6);

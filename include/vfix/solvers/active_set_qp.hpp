@@ -67,8 +67,12 @@ struct QpSettings {
   /// ρ / max(1, max Hᵢᵢ): the diagonal shift used when H is only semidefinite [-].
   double regularization = 1e-2;
   /// ρ is divided by 10 (down to this · max(1, max Hᵢᵢ)) whenever a refinement pass moves x
-  /// by more than 0.3 times the previous one [-].
-  double regularization_min = 1e-5;
+  /// by more than 0.3 times the previous one [-]. Passes contract by ρ / (ρ + λ) along an
+  /// eigenvector of H with eigenvalue λ, so the floor must lie below the small eigenvalues a
+  /// damped Jacobian gives (1e-8 of the largest: the retinal robot at q = 0, where two joints
+  /// both move the tip along z); it stays 100× above definiteness_tolerance, so that H + ρI
+  /// still passes the definiteness test with up to 99 null directions.
+  double regularization_min = 1e-8;
   /// Proximal refinement passes after a regularized solve, at most [-]. 0: none (the
   /// regularized problem's solution is returned).
   int max_refinements = 30;
@@ -784,7 +788,9 @@ inline ActiveSetQp::Outcome ActiveSetQp::refine(const QpProblem& pb) noexcept {
     if (rho_ * move <= settings_.refinement_tolerance * (1.0 + gnorm)) return Outcome::solved;
     // Slow contraction (curvature small against ρ): a smaller ρ contracts faster.
     if (move > 0.3 * last_move && rho_ > rho_min) {
-      if (!cholesky(pb, std::max(0.1 * rho_, rho_min), scale_)) return Outcome::numerical_error;
+      const double rho = rho_;
+      if (!cholesky(pb, std::max(0.1 * rho, rho_min), scale_) && !cholesky(pb, rho, scale_))
+        return Outcome::numerical_error;  // ρ worked a moment ago: only round-off gets here
     }
     last_move = move;
   }
