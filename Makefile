@@ -4,7 +4,7 @@ BUILD ?= build/release
 JOBS ?= $(shell nproc)
 DEMO ?= data/scenarios/retinal_vein_cannulation.yaml
 
-.PHONY: demo test build deps bench clean
+.PHONY: demo test build deps bench clean test-sanitize fuzz ci
 
 deps:
 	./scripts/install-deps.sh
@@ -21,6 +21,20 @@ test: build
 
 bench: build
 	./scripts/run-bench.sh $(BUILD)
+
+# The whole suite under ASan + UBSan, in build/sanitize.
+test-sanitize: deps
+	./scripts/ci-sanitize.sh
+
+# Each libFuzzer target for FUZZ_SECONDS (clang-14; installed here if missing).
+FUZZ_SECONDS ?= 60
+fuzz:
+	VFIX_WITH_FUZZ=1 ./scripts/install-deps.sh
+	./scripts/ci-fuzz.sh $(FUZZ_SECONDS)
+
+# What CI runs: .ci/run (make test, then test-sanitize and fuzz).
+ci:
+	./.ci/run
 
 clean:
 	rm -rf build

@@ -5,7 +5,8 @@
 #   scripts/ci-fuzz.sh [SECONDS]        SECONDS per target (default: $VFIX_FUZZ_SECONDS or 60)
 #
 # Environment: VFIX_FUZZ_BUILD_DIR (default build/fuzz), VFIX_FUZZ_TARGETS (default
-# "urdf scenario qp_json"), VFIX_JOBS (default 2), CC/CXX (default clang-14/clang++-14).
+# "urdf scenario qp_json"), VFIX_FUZZ_SEED (libFuzzer's -seed, default 1: CI starts from the
+# same random state every time), VFIX_JOBS (default 2), CC/CXX (default clang-14/clang++-14).
 # Needs clang-14 and libclang-rt-14-dev (scripts/install-deps.sh with VFIX_WITH_FUZZ=1).
 #
 # New inputs go to build/fuzz/work/<target>/ (the seed corpus fuzz/corpus/<target>/ is only
@@ -20,6 +21,7 @@ build=${VFIX_FUZZ_BUILD_DIR:-$root/build/fuzz}
 seconds=${1:-${VFIX_FUZZ_SECONDS:-60}}
 targets=${VFIX_FUZZ_TARGETS:-urdf scenario qp_json}
 jobs=${VFIX_JOBS:-2}
+fuzz_seed=${VFIX_FUZZ_SEED:-1}
 export CC=${CC:-clang-14} CXX=${CXX:-clang++-14}
 
 if ! command -v "$CXX" >/dev/null; then
@@ -50,7 +52,7 @@ for t in $targets; do
   # Fork mode with -ignore_crashes: a finding is saved and fuzzing goes on (so that one known
   # bug does not hide the others); findings are counted from the artifacts afterwards.
   "$build/fuzz/vfix_fuzz_$t" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
-      -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+      -max_total_time="$seconds" -seed="$fuzz_seed" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" \
       "$work" "$root/fuzz/corpus/$t" "$root/fuzz/regressions/$t" 2>"$build/fuzz-$t.log" || true
   found=$(find "$artifacts" -type f | wc -l)

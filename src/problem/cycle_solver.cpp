@@ -179,6 +179,8 @@ struct CycleSolver::Impl {
   void fill_state(const Eigen::Ref<const VecX>& q, ToolState& s) noexcept;
   bool linearize_all(const ToolState& s) noexcept;
   bool build_bounds(const Eigen::Ref<const VecX>& q, bool relax) noexcept;
+  double input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const Matrix3X>& Jw,
+                     const OperatorInput& in) const noexcept;
   void build_objective(const ToolState& s, const OperatorInput& in) noexcept;
   void plan_blocks(double slack) noexcept;
   bool near_outside = false;  // some block is outside its form by less than the planning slack
@@ -395,18 +397,42 @@ bool CycleSolver::Impl::build_bounds(const Eigen::Ref<const VecX>& q, bool relax
   return outside;
 }
 
+double CycleSolver::Impl::input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const Matrix3X>& Jw,
+                                      const OperatorInput& in) const noexcept {
+  // A finite but absurd wanted motion (1e300 m per cycle, ±DBL_MAX) would overflow g and the
+  // QP's iterates, and the cycle would hold. Beyond kInputReach times the farthest the tool
+  // can move in one cycle (Σ‖J_k‖·max|Δq_k| over the increment bounds), only the direction
+  // of the input matters, so it is scaled down to that; one factor for both parts keeps the
+  // ratio of translation to rotation. Ordinary inputs are left exactly as they are.
+  constexpr double kInputReach = 1e3;
+  double reach_v = 0.0, reach_w = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double dq = std::max(std::abs(lb[k]), std::abs(ub[k]));
+    reach_v += Jv.col(k).norm() * dq;
+    reach_w += Jw.col(k).norm() * dq;
+  }
+  double scale = 1.0;
+  // Largest entries, not norms: ‖(DBL_MAX, DBL_MAX, 0)‖ overflows.
+  const double lin = in.linear.cwiseAbs().maxCoeff(), ang = in.angular.cwiseAbs().maxCoeff();
+  if (reach_v > 0.0 && lin > kInputReach * reach_v) scale = std::min(scale, kInputReach * reach_v / lin);
+  if (reach_w > 0.0 && ang > kInputReach * reach_w) scale = std::min(scale, kInputReach * reach_w / ang);
+  return scale;
+}
+
 void CycleSolver::Impl::build_objective(const ToolState& s, const OperatorInput& in) noexcept {
   // Σ c‖JΔq − Δx^d‖² + soft terms: H = 2Σ cJᵀJ + λ²I + 2Σ w BᵀB, g = −2Σ cJᵀΔx^d + 2Σ w Bᵀa.
   const auto Jv = s.jacobian.topRows<3>();
   const auto Jw = s.jacobian.bottomRows<3>();
   const double cp = 2.0 * cfg.position_weight, cr = 2.0 * cfg.orientation_weight;
+  const double input_factor = input_scale(Jv, Jw, in);
+  const Vec3 dx = input_factor * in.linear, dw = input_factor * in.angular;
   for (int i = 0; i < n; ++i) {
     for (int j = i; j < n; ++j) {
       const double h = cp * Jv.col(i).dot(Jv.col(j)) + cr * Jw.col(i).dot(Jw.col(j));
       H_main(i, j) = h;
       H_main(j, i) = h;
     }
-    g_main[i] = -cp * Jv.col(i).dot(in.linear) - cr * Jw.col(i).dot(in.angular);
+    g_main[i] = -cp * Jv.col(i).dot(dx) - cr * Jw.col(i).dot(dw);
   }
   for (int i = 0; i < n; ++i) H_main(i, i) += cfg.damping;
 
@@ -1261,6 +1287,12 @@ CycleStatus CycleSolver::Impl::verify(const Eigen::Ref<const VecX>& q) noexcept 
   // Limits: increment limits, and position limits (or not worse when already outside).
   for (int k = 0; k < n; ++k) {
     const double step = model.velocity_limits()[k] * cfg.velocity_scale * cfg.dt;
+    // The solvers meet bounds to an absolute tolerance (1e-10), which is more than a whole
+    // increment of a very slow joint: the increment limit is a promise to the hardware, so
+    // the step is put exactly on it (a change within that tolerance; the fixtures are
+    // checked below on the clamped step). Far beyond it, the check fails instead.
+    if (std::abs(dq[k]) > step && std::abs(dq[k]) <= step + cfg.qp_feasibility_tolerance)
+      dq[k] = std::copysign(step, dq[k]);
     const double slack = 1e-9 * step + 1e-15;
     if (std::abs(dq[k]) > step + slack) {
       res.failed_fixture = kJointLimits;

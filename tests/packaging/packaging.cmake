@@ -13,6 +13,7 @@ add_test(NAME "packaging: install, find_package(vfix) from a consumer, build and
     -DWORK_DIR=${_vfix_pkg_work}
     -DCONSUMER_SOURCE=${_vfix_pkg_dir}/consumer
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
     -P ${_vfix_pkg_dir}/scripts/install_and_consume.cmake)
 set_tests_properties("packaging: install, find_package(vfix) from a consumer, build and run it"
   PROPERTIES TIMEOUT 600 LABELS packaging)

@@ -151,6 +151,37 @@ TEST_CASE("the increment and position limits hold; a joint outside its limits is
   CHECK(s2.step(q, in).dq[0] == Approx(0.25e-5).epsilon(1e-9));
 }
 
+TEST_CASE("an absurd finite input moves at full rate in its direction instead of holding", "[problem]") {
+  // 1e300 m per cycle or ±DBL_MAX would overflow the QP's gradient; beyond a thousand times
+  // the tool's reach in one cycle only the input's direction matters (CycleSolver scales it).
+  std::mt19937_64 rng(vfix::test::seed() + 11);
+  const RobotModel robot = retinal_robot();
+  CycleConfig cfg;
+  CycleSolver solver(robot, none(), cfg);
+  const double big = std::numeric_limits<double>::max();
+  for (int c = 0; c < vfix::test::count(20); ++c) {
+    const VecX q = random_q(rng, robot);
+    const Vec3 u = random_unit(rng), w = random_unit(rng);
+    INFO("case " << c << ", u " << u.transpose());
+    VecX reference;
+    for (double size : {1e3, 1e30, 1e300, big}) {
+      OperatorInput in;
+      in.linear = size * u;
+      in.angular = (size == big ? 1e-3 * big : size) * w;  // same ratio up to 1e300
+      const CycleResult& r = solver.step(q, in);
+      INFO("size " << size);
+      REQUIRE(r.status == CycleStatus::ok);
+      REQUIRE(r.dq.allFinite());
+      // Moves, and toward the input: the tip's displacement has a positive component along u.
+      CHECK((r.after.tip - r.before.tip).dot(u) > 0.0);
+      for (int k = 0; k < robot.dof(); ++k)
+        CHECK(std::abs(r.dq[k]) <= robot.velocity_limits()[k] * cfg.dt);
+      if (size == 1e3) reference = r.dq;  // already far beyond the reach (~10 µm per cycle)
+      else if (size != big) CHECK((r.dq - reference).norm() <= 1e-9 * reference.norm());
+    }
+  }
+}
+
 TEST_CASE("dead band and norm bound", "[problem]") {
   const RobotModel robot = cartesian_tool(0.01, 0.5);
   CycleConfig cfg;

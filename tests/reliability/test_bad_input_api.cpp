@@ -117,7 +117,7 @@ std::vector<std::unique_ptr<Fixture>> one(std::unique_ptr<Fixture> f) {
 TEST_CASE("bad input, fixtures: huge finite directions are rejected or normalized, never zeroed", "[regression]") {
   // A direction whose norm overflows (‖v‖ = inf) or underflows must not become zero.
   const Vec3 p = Vec3::Zero();
-  for (const Vec3 huge : {Vec3(1e200, 1e200, 0.0), Vec3(1e-200, 0.0, 1e-200), Vec3(0.0, 4.9e-324, 0.0)}) {
+  for (const Vec3& huge : {Vec3(1e200, 1e200, 0.0), Vec3(1e-200, 0.0, 1e-200), Vec3(0.0, 4.9e-324, 0.0)}) {
   INFO("direction " << huge.transpose());
   auto unit_or_throws = [](const char* what, auto make, auto get) {
     INFO(what);
@@ -244,7 +244,7 @@ TEST_CASE("bad input, CycleConfig: a huge or tiny tool axis is normalized, never
   };
   const auto [dq_ref, axis_ref] = run(Vec3(1.0, 1.0, 0.0));
   REQUIRE(std::abs(axis_ref.norm() - 1.0) < 1e-12);
-  for (const Vec3 axis : {Vec3(1e200, 1e200, 0.0), Vec3(1e-200, 1e-200, 0.0), Vec3(-0.0, 0.0, 1e-310)}) {
+  for (const Vec3& axis : {Vec3(1e200, 1e200, 0.0), Vec3(1e-200, 1e-200, 0.0), Vec3(-0.0, 0.0, 1e-310)}) {
     INFO("axis " << axis.transpose());
     const auto [dq, after_axis] = run(axis);
     CHECK(dq.allFinite());

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <iomanip>
 #include <string>
 
 #include "reliability_helpers.hpp"
@@ -100,7 +101,7 @@ TEST_CASE("bad input, URDF: absurd finite numbers load, and the cycle holds inst
     OperatorInput in;
     in.linear = Vec3(1.0, 1.0, 1.0);
     const CycleResult& r = s.step(q, in);
-    INFO("q0 " << q0 << ": " << to_string(r.status));
+    INFO("q0 " << q0 << ": " << to_string(r.status) << ", dq " << std::setprecision(17) << r.dq.transpose());
     CHECK(r.dq.allFinite());
     if (r.status == CycleStatus::ok) {
       CHECK(std::abs(r.dq[1]) <= 1e-300 * 1e-3 * (1 + 1e-9));

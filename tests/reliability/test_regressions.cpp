@@ -11,6 +11,26 @@
 
 using namespace vfix;
 
+namespace {
+
+// KKT of a box QP, checked independently: the gradient is ≥ 0 at a lower bound, ≤ 0 at an
+// upper one, 0 inside (relative to 1 + max|g|).
+void check_box_kkt(const QpProblem& pb, const QpResult& r) {
+  const int n = pb.n;
+  const VecX grad = pb.H.topLeftCorner(n, n) * r.x.head(n) + pb.g.head(n);
+  const double scale = 1.0 + pb.g.head(n).cwiseAbs().maxCoeff();
+  for (int k = 0; k < n; ++k) {
+    INFO("k " << k << ": x " << r.x[k] << " in [" << pb.lb[k] << ", " << pb.ub[k] << "], gradient " << grad[k]);
+    CHECK(r.x[k] >= pb.lb[k] - 1e-12);
+    CHECK(r.x[k] <= pb.ub[k] + 1e-12);
+    const bool at_lb = r.x[k] <= pb.lb[k] + 1e-12, at_ub = r.x[k] >= pb.ub[k] - 1e-12;
+    if (!at_lb) CHECK(grad[k] <= 1e-6 * scale);
+    if (!at_ub) CHECK(grad[k] >= -1e-6 * scale);
+  }
+}
+
+}  // namespace
+
 TEST_CASE("regression: a box-constrained QP with a nearly singular Hessian is solved", "[regression]") {
   // Found by vfix_property_runner --seed 20181206 --case 123 --dump-qp DIR: the retinal robot
   // at q = 0 (j3 and j6 both move the tip along z, so H is singular up to the damping 1e-8 next
@@ -27,15 +47,27 @@ TEST_CASE("regression: a box-constrained QP with a nearly singular Hessian is so
   const QpResult& r = solver.solve(pb);
   INFO("status " << to_string(r.status) << ", iterations " << r.iterations);
   REQUIRE(r.status == QpStatus::solved);
-  // KKT of a box QP: the gradient is ≥ 0 at a lower bound, ≤ 0 at an upper one, 0 inside.
-  const VecX grad = pb.H.topLeftCorner(n, n) * r.x.head(n) + pb.g.head(n);
-  const double scale = 1.0 + pb.g.head(n).cwiseAbs().maxCoeff();
-  for (int k = 0; k < n; ++k) {
-    INFO("k " << k << ": x " << r.x[k] << " in [" << pb.lb[k] << ", " << pb.ub[k] << "], gradient " << grad[k]);
-    CHECK(r.x[k] >= pb.lb[k] - 1e-12);
-    CHECK(r.x[k] <= pb.ub[k] + 1e-12);
-    const bool at_lb = r.x[k] <= pb.lb[k] + 1e-12, at_ub = r.x[k] >= pb.ub[k] - 1e-12;
-    if (!at_lb) CHECK(grad[k] <= 1e-6 * scale);
-    if (!at_ub) CHECK(grad[k] >= -1e-6 * scale);
-  }
+  check_box_kkt(pb, r);
+}
+
+TEST_CASE("regression: a box QP whose Hessian's small eigenvalues lie below the refinement floor is solved", "[regression]") {
+  // Found by the long property run (vfix_property_runner --seed 20181206 --case 772
+  // --dump-qp DIR): a random 6-joint chain, exact mode, no fixture, position weight 6e5 and
+  // damping 1e-8, so H has eigenvalues 8e-7 … 1.3e6. The proximal passes contract by
+  // ρ/(ρ + λ) ≈ 0.999 along the smallest and ran out with a stationarity error of 1e-9·‖g‖:
+  // max_iterations, a hold on every such cycle (≈ 3200 of the 10⁶ cases' cycles with
+  // ordinary inputs). Now the feasible last iterate is accepted (refinement_acceptance).
+  const QpProblem pb = read_qp_json(rel_test::source_path("fuzz/corpus/qp_json/box_semidefinite_slow_refinement.json"));
+  REQUIRE(pb.n == 6);
+  ActiveSetQp solver(pb.n, 0, 0);
+  const QpResult& r = solver.solve(pb);
+  INFO("status " << to_string(r.status) << ", iterations " << r.iterations);
+  REQUIRE(r.status == QpStatus::solved);
+  check_box_kkt(pb, r);
+  // And with the refinement cut short, the tolerance decides: 1e-30 accepts nothing.
+  QpSettings strict;
+  strict.max_refinements = 3;
+  strict.refinement_acceptance = 1e-30;
+  ActiveSetQp strict_solver(pb.n, 0, 0, strict);
+  CHECK(strict_solver.solve(pb).status == QpStatus::max_iterations);
 }

@@ -78,6 +78,10 @@ struct QpSettings {
   int max_refinements = 30;
   /// Refinement stops when ρ‖x⁺ − x⁻‖ ≤ this · (1 + ‖g‖) [-, relative stationarity].
   double refinement_tolerance = 1e-12;
+  /// When the passes run out first (eigenvalues of H far below ρ contract slowly), the last
+  /// iterate — feasible, as every pass's is — still counts as solved if its stationarity
+  /// error ρ‖x⁺ − x⁻‖ is at most this · (1 + ‖g‖); otherwise max_iterations [-, relative].
+  double refinement_acceptance = 1e-8;
 };
 
 /// Dense dual active-set (Goldfarb–Idnani) solver, sized once. See the file comment.
@@ -219,6 +223,7 @@ inline ActiveSetQp::ActiveSetQp(int max_vars, int max_rows, int max_eq, QpSettin
   positive(settings.regularization, "regularization");
   positive(settings.regularization_min, "regularization_min");
   positive(settings.refinement_tolerance, "refinement_tolerance");
+  positive(settings.refinement_acceptance, "refinement_acceptance");
 
   const int nv = max_vars;
   J0_ = MatX::Zero(nv, nv);
@@ -772,6 +777,8 @@ inline ActiveSetQp::Outcome ActiveSetQp::refine(const QpProblem& pb) noexcept {
   const double gnorm = pb.g.head(n).norm();
   const double rho_min = settings_.regularization_min * scale_;
   double last_move = std::numeric_limits<double>::infinity();
+  double stationarity = std::numeric_limits<double>::infinity();
+  if (settings_.max_refinements == 0) return Outcome::solved;  // the regularized solution
   for (int pass = 0; pass < settings_.max_refinements; ++pass) {
     // Proximal step: minimize f(x) + ½ρ‖x − xprev‖² with xprev = the current x.
     xprev_.head(n) = x_.head(n);
@@ -785,7 +792,8 @@ inline ActiveSetQp::Outcome ActiveSetQp::refine(const QpProblem& pb) noexcept {
     if (out == Outcome::solved) out = iterate(pb);
     if (out != Outcome::solved) return out;
     const double move = (x_.head(n) - xprev_.head(n)).norm();
-    if (rho_ * move <= settings_.refinement_tolerance * (1.0 + gnorm)) return Outcome::solved;
+    stationarity = rho_ * move;
+    if (stationarity <= settings_.refinement_tolerance * (1.0 + gnorm)) return Outcome::solved;
     // Slow contraction (curvature small against ρ): a smaller ρ contracts faster.
     if (move > 0.3 * last_move && rho_ > rho_min) {
       const double rho = rho_;
@@ -794,7 +802,8 @@ inline ActiveSetQp::Outcome ActiveSetQp::refine(const QpProblem& pb) noexcept {
     }
     last_move = move;
   }
-  return Outcome::max_iterations;
+  return stationarity <= settings_.refinement_acceptance * (1.0 + gnorm) ? Outcome::solved
+                                                                          : Outcome::max_iterations;
 }
 
 inline const QpResult& ActiveSetQp::run(const QpProblem& pb, std::span<const ActiveConstraint> ws,

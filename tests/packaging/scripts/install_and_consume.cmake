@@ -33,6 +33,10 @@ set(compiler_args)
 if(CXX_COMPILER)
   set(compiler_args -DCMAKE_CXX_COMPILER=${CXX_COMPILER})
 endif()
+# The build's own flags (a sanitizer build's library needs its runtime in the consumer too).
+if(CONSUMER_CXX_FLAGS)
+  list(APPEND compiler_args "-DCMAKE_CXX_FLAGS=${CONSUMER_CXX_FLAGS}")
+endif()
 # Only the temporary prefix is added to the search path: the consumer must not find the build tree.
 run("configuring the consumer" ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE} -B ${build}
     -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON
