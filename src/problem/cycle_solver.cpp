@@ -116,6 +116,7 @@ void check_config(const CycleConfig& c) {
     bad("recovery_min_progress", "a fraction in [0, 1]", c.recovery_min_progress);
   if (c.max_rounds < 1) bad("max_rounds", "an integer >= 1", c.max_rounds);
   if (c.verify_corrections < 0) bad("verify_corrections", "an integer >= 0", c.verify_corrections);
+  if (c.verify_halvings < 0 || c.verify_halvings > 60) bad("verify_halvings", "an integer in [0, 60]", c.verify_halvings);
   if (!std::isfinite(c.qp_feasibility_tolerance) || c.qp_feasibility_tolerance <= 0.0)
     bad("qp_feasibility_tolerance", "a finite number > 0", c.qp_feasibility_tolerance);
   if (!std::isfinite(c.nlopt_xtol_rel) || c.nlopt_xtol_rel <= 0.0)
@@ -205,6 +206,7 @@ struct CycleSolver::Impl {
   CycleStatus solve_shifted(double mu) noexcept;
   CycleStatus enforce_step_norm() noexcept;
   VecX dq_best;
+  VecX dq_full;  // the solved step, while shorter ones are tried
   CycleStatus verify(const Eigen::Ref<const VecX>& q) noexcept;
   bool tighten(int fixture, double excess) noexcept;
   double excess = 0.0;  // verification: how far the failing fixture is beyond its threshold
@@ -310,6 +312,7 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
   }
   x0 = VecX::Zero(n);
   dq_best = VecX::Zero(n);
+  dq_full = VecX::Zero(n);
   q_next = VecX::Zero(n);
   dq = VecX::Zero(n);
   x_rec = VecX::Zero(n);
@@ -1439,6 +1442,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   res.rounds = 0;
   res.solves = 0;
   res.corrections = 0;
+  res.halvings = 0;
   res.rows = 0;
   res.recovering = false;
   res.failed_fixture = kJointLimits;
@@ -1501,6 +1505,18 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     res.solve_time_s = std::chrono::duration<double>(solve_time).count();
     if (st != CycleStatus::ok) break;
     st = verify(q);
+  }
+  if (st == CycleStatus::verification_failed && res.failed_fixture >= 0 && cfg.verify_halvings > 0) {
+    // Shorter steps along the same direction (see CycleConfig::verify_halvings); each one is
+    // verified in full, so a pass is as safe as the full step's would have been.
+    dq_full = dq;
+    double alpha = 1.0;
+    while (st == CycleStatus::verification_failed && res.failed_fixture >= 0 && res.halvings < cfg.verify_halvings) {
+      alpha *= 0.5;
+      ++res.halvings;
+      dq = alpha * dq_full;
+      st = verify(q);
+    }
   }
   if (st != CycleStatus::ok) {
     hold(st);

@@ -211,6 +211,55 @@ TEST_CASE("dead band and norm bound", "[problem]") {
   }
 }
 
+TEST_CASE("a step that fails verification is halved until it passes, instead of holding", "[problem]") {
+  // From the property runner (case 91 of seed 20181206): the retinal robot at a 10 ms period,
+  // an RCM cone with a 10 µm tip tolerance, exact mode. Full steps are large enough that
+  // their second-order error breaks the tip tolerance (a fifth of them without corrections).
+  std::mt19937_64 rng(vfix::test::seed() + 12);
+  const RobotModel robot = retinal_robot();
+  VecX q(6);
+  q << 0.43238, 0.140292, -0.00630467, -0.251281, -0.142882, 0.0096676;
+  CycleConfig cfg;
+  cfg.mode = SolveMode::exact;
+  cfg.dt = 0.01;
+  cfg.position_weight = 0.137935;
+  cfg.orientation_weight = 0.00040057;
+  cfg.tip_link = 5;
+  cfg.tool_axis = Vec3(0.16462, -0.955697, -0.244014);
+  cfg.verify_corrections = 0;  // here the corrections would fix most steps: test halving alone
+  CycleSolver probe(robot, none(), cfg);
+  const Vec3 apex = probe.step(q, OperatorInput{}).before.tip;
+  auto solver_with = [&](int halvings) {
+    CycleConfig c = cfg;
+    c.verify_halvings = halvings;
+    return CycleSolver(robot, list(std::make_unique<RcmConeFixture>(apex, Vec3(0.811254, 0.0478074, -0.582737),
+                                                                    0.922184, 1.06896e-05, 0.192378)), c);
+  };
+  CycleSolver plain = solver_with(0), halving = solver_with(4);
+  int held_plain = 0, held_halving = 0, halved = 0;
+  for (int c = 0; c < vfix::test::count(200); ++c) {
+    OperatorInput in;
+    in.linear = std::pow(10.0, uniform(rng, -6.0, -2.0)) * random_unit(rng);
+    in.angular = std::pow(10.0, uniform(rng, -6.0, -1.0)) * random_unit(rng);
+    const CycleResult& a = plain.step(q, in);
+    held_plain += a.status == CycleStatus::verification_failed;
+    const CycleResult& b = halving.step(q, in);
+    INFO("case " << c << ": " << to_string(a.status) << " / " << to_string(b.status) << ", halvings " << b.halvings);
+    REQUIRE((b.status == CycleStatus::ok || b.status == CycleStatus::verification_failed));
+    held_halving += b.status == CycleStatus::verification_failed;
+    if (b.status != CycleStatus::ok) continue;
+    if (b.halvings > 0) {
+      ++halved;
+      // the same direction, 2^-k as long, and within the fixture's tolerance (true FK)
+      CHECK(b.residuals[0] <= cfg.verify_tolerance + cfg.second_order_tolerance + 1e-5 * cfg.exact_tolerance);
+    }
+  }
+  INFO("verification holds: " << held_plain << " without halving, " << held_halving << " with; halved steps " << halved);
+  CHECK(held_plain > 0);  // the scenario does produce such steps
+  CHECK(halved > 0);
+  CHECK(held_halving < held_plain);
+}
+
 TEST_CASE("a soft fixture pulls, never holds", "[problem]") {
   const RobotModel robot = cartesian_tool(0.01, 0.5);
   FixtureOptions soft;

@@ -89,6 +89,11 @@ struct CycleConfig {
   /// fixture's blocks are tightened by the measured excess and the cycle re-solved, at most
   /// this many times, before the cycle holds with verification_failed.
   int verify_corrections = 2;
+  /// Still failing after the corrections: the step is halved (same direction) and verified
+  /// again, at most this many times, before the cycle holds. The zero step meets every hard
+  /// fixture's rule and the second-order error of αΔq falls as α², so a shorter step passes
+  /// where the full one did not (large steps: long periods, fast joints, tight tolerances).
+  int verify_halvings = 4;
   /// Cap on constraint-generation rounds (QP resumes) per solve, all row kinds together.
   int max_rounds = 200;
   /// Absolute feasibility tolerance of the QP rows and bounds [m or rad].
@@ -120,6 +125,7 @@ struct CycleResult {
   int rows = 0;                             ///< QP rows in use at the end of the solve
   int solves = 0;                           ///< QP/SQP solver calls this cycle (resumes included)
   int corrections = 0;                      ///< verification corrections (re-solves) this cycle
+  int halvings = 0;                         ///< times the step was halved to pass verification
   bool recovering = false;                  ///< some hard fixture was violated at q
   QpStatus qp_status = QpStatus::not_run;   ///< outcome of the last QP (or SQP) solve this cycle
   std::vector<double> residuals_before;     ///< per fixture, true residual at q
