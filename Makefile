@@ -1,23 +1,22 @@
-# The two commands of the README's quick start. Each installs what is missing (Debian
-# packages), configures and builds, then runs the demo or the tests.
+# Shortcuts for the scripts of the README's quick start (scripts/demo.sh, scripts/test.sh:
+# each installs what is missing, configures and builds, then runs the demo or the tests;
+# they need only bash, so they also work where make is not installed yet).
 BUILD ?= build/release
 JOBS ?= $(shell nproc)
-DEMO ?= data/scenarios/retinal_vein_cannulation.yaml
 
 .PHONY: demo test build deps bench clean test-sanitize fuzz ci
 
 deps:
 	./scripts/install-deps.sh
 
-build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
-	cmake --build $(BUILD) -j $(JOBS)
+build:
+	VFIX_BUILD_DIR=$(BUILD) VFIX_JOBS=$(JOBS) ./scripts/build.sh
 
-demo: build
-	./scripts/run-demo.sh $(BUILD)
+demo:
+	VFIX_BUILD_DIR=$(BUILD) ./scripts/demo.sh
 
-test: build
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+test:
+	VFIX_BUILD_DIR=$(BUILD) VFIX_JOBS=$(JOBS) ./scripts/test.sh
 
 bench: build
 	./scripts/run-bench.sh $(BUILD)

@@ -28,7 +28,10 @@ ensure_locale() {
   if locale -a 2>/dev/null | grep -qi '^de_DE\.utf-\?8$'; then return 0; fi
   echo "install-deps: generating the de_DE.UTF-8 locale"
   local sudo_l=()
-  if [[ $(id -u) -ne 0 ]]; then sudo_l=(sudo); fi
+  if [[ $(id -u) -ne 0 ]]; then
+    command -v sudo >/dev/null || { echo "install-deps: not root: de_DE.UTF-8 not generated (the locale test will be skipped)"; return 0; }
+    sudo_l=(sudo)
+  fi
   "${sudo_l[@]}" localedef -i de_DE -f UTF-8 de_DE.UTF-8 ||
     echo "install-deps: could not generate de_DE.UTF-8 (the locale test will be skipped)"
 }
@@ -41,7 +44,14 @@ fi
 
 echo "install-deps: installing ${missing[*]}"
 sudo_cmd=()
-if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+if [[ $(id -u) -ne 0 ]]; then
+  if ! command -v sudo >/dev/null; then
+    echo "install-deps: missing packages and not root; run as root, or install sudo, or:" >&2
+    echo "  apt-get install -y --no-install-recommends ${missing[*]}" >&2
+    exit 1
+  fi
+  sudo_cmd=(sudo)
+fi
 export DEBIAN_FRONTEND=noninteractive
 if ! "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"; then
   "${sudo_cmd[@]}" apt-get update

@@ -183,7 +183,8 @@ struct CycleSolver::Impl {
   double input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const Matrix3X>& Jw,
                      const OperatorInput& in) const noexcept;
   void build_objective(const ToolState& s, const OperatorInput& in) noexcept;
-  void plan_blocks(double slack) noexcept;
+  void plan_blocks(double slack, bool hold_gauge = false) noexcept;
+  bool gauge_held = false;  // the last plan_blocks held some facet block at its gauge
   bool near_outside = false;  // some block is outside its form by less than the planning slack
   Vec3 block_value(int b, const VecX& x) const noexcept;
   bool append_row(QpProblem& pb, const RowTag& tag) noexcept;
@@ -481,13 +482,17 @@ void CycleSolver::Impl::build_objective(const ToolState& s, const OperatorInput&
   }
 }
 
-void CycleSolver::Impl::plan_blocks(double slack) noexcept {
+void CycleSolver::Impl::plan_blocks(double slack, bool hold_gauge) noexcept {
   // A block outside its form by more than `slack` is recovering (see docs/cycle.md); one
   // outside by less (the second-order overshoot of the last step, normally) keeps its form and
   // is simply moved back in by the rows, unless that turns out infeasible (near_outside).
+  // hold_gauge (the re-plan after that): a facet block outside its polytope but inside the
+  // ball the polytope is stated to lie in gets its rows at its current gauge instead — not
+  // further out in any facet direction — so that it cannot make the stack infeasible.
   const bool linear_mode = cfg.mode == SolveMode::linear;
   const double tol = cfg.qp_feasibility_tolerance;
   near_outside = false;
+  gauge_held = false;
   for (int b : hard) {
     const ConstraintBlock& blk = blocks[static_cast<std::size_t>(b)];
     BlockPlan& p = plan[static_cast<std::size_t>(b)];
@@ -509,8 +514,8 @@ void CycleSolver::Impl::plan_blocks(double slack) noexcept {
         const double r_rows = (facets && blk.conservative) ? r * cos_t : r;
         p.r_target = r_rows;  // the polytope {Nv ≤ r_rows} contains the ball of radius r_rows
         bool outside;
+        double gauge = -kInf;
         if (facets) {
-          double gauge = -kInf;
           const auto& N = blk.facets->directions;
           for (int j = 0; j < N.cols(); ++j) {
             double d = 0.0;
@@ -541,7 +546,8 @@ void CycleSolver::Impl::plan_blocks(double slack) noexcept {
         } else if (facets) {
           p.treat = Treat::facets;
           p.r_eff = r;
-          p.r_rows = r_rows;
+          p.r_rows = hold_gauge ? std::max(r_rows, gauge) : r_rows;
+          gauge_held = gauge_held || p.r_rows > r_rows;
           p.allowance = blk.conservative ? 0.0 : r / cos_t - r;
         } else {
           p.treat = Treat::cuts;
@@ -1067,14 +1073,15 @@ CycleStatus CycleSolver::Impl::solve_qp_modes() noexcept {
   }
   LoopOutcome out = run_loop(qp, true);
   if (out == LoopOutcome::infeasible && !any_recovering && near_outside) {
-    // A block slightly outside could not simply be moved back in: plan it as recovering.
-    plan_blocks(0.0);
+    // A block slightly outside could not simply be moved back in: plan it as recovering, or
+    // (a facet block within its form's allowance) as not getting further out.
+    plan_blocks(0.0, true);
     for (int b : hard) {
       const BlockPlan& p = plan[static_cast<std::size_t>(b)];
       any_recovering = any_recovering || p.recovering || p.inner_recovering;
     }
     res.recovering = any_recovering;
-    if (any_recovering) out = run_loop(qp, true);
+    if (any_recovering || gauge_held) out = run_loop(qp, true);
   }
   if (out == LoopOutcome::infeasible && any_recovering && !stage_a_done) {
     if (!recovery_bounds_only()) return CycleStatus::solver_failure;
@@ -1494,6 +1501,8 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   for (int c = 0; st == CycleStatus::verification_failed && res.failed_fixture >= 0 && c < cfg.verify_corrections; ++c) {
     if (!tighten(res.failed_fixture, excess)) break;
     ++res.corrections;
+    dq_full = dq;  // the step that failed: shortened below if the correction fails
+    const int failed = res.failed_fixture;
     if (cfg.mode == SolveMode::nonlinear) {
       x0 = dq;
       build_nonlinear();
@@ -1503,7 +1512,15 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     }
     if (st == CycleStatus::ok) st = enforce_step_norm();
     res.solve_time_s = std::chrono::duration<double>(solve_time).count();
-    if (st != CycleStatus::ok) break;
+    if (st != CycleStatus::ok) {
+      // The tightened problem has no solution (the excess ate the room left by the other
+      // fixtures): not a conflict of the stack, so go back to the failed step and shorten it.
+      dq = dq_full;
+      res.failed_fixture = failed;
+      res.conflicting.clear();
+      st = CycleStatus::verification_failed;
+      break;
+    }
     st = verify(q);
   }
   if (st == CycleStatus::verification_failed && res.failed_fixture >= 0 && cfg.verify_halvings > 0) {

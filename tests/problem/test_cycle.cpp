@@ -260,6 +260,49 @@ TEST_CASE("a step that fails verification is halved until it passes, instead of 
   CHECK(held_halving < held_plain);
 }
 
+TEST_CASE("coarse facets do not trap the tool: pivoting with 4x4 and 8x8 facets never holds", "[problem]") {
+  // Found by the cycle benchmark (bench/cycle.cpp, "facet count"): the retinal robot pivots
+  // about a port (port RCM, ε 25 µm) inside an 11 mm eye sphere in linear mode. With 4×4 or
+  // 8×8 facets the tip reached a point within the 4-gon's allowance but outside the next
+  // cycle's rotated polygon, and every later cycle was infeasible (held for good: 4178 and
+  // 1895 of 5000 cycles). Now such a block is held at its gauge, and a correction that turns
+  // infeasible falls back to shortening the step.
+  const RobotModel robot = retinal_robot();
+  VecX q0 = VecX::Zero(6);
+  q0[3] = -20.0 * std::numbers::pi / 180.0;
+  const ToolState s0 = state_at(robot, q0);
+  const Vec3 port = s0.tip - 0.008 * s0.axis;
+  const Vec3 side = s0.axis.unitOrthogonal(), other = s0.axis.cross(side);
+  const Vec3 eye = port + 0.012 * (std::cos(std::numbers::pi / 6) * s0.axis + std::sin(std::numbers::pi / 6) * side);
+  for (int facets : {4, 8, 12}) {
+    FixtureOptions o;
+    o.facets_n = o.facets_m = facets;
+    CycleSolver solver(robot, list(std::make_unique<PortRcmFixture>(port, 2.5e-5, o),
+                                   std::make_unique<SphereFixture>(eye, 0.012, SphereMode::inside, 0.001, 1e-5, o)),
+                       CycleConfig{});
+    VecX q = q0;
+    Vec3 tip = s0.tip;
+    int holds = 0;
+    for (int k = 0; k < 5000; ++k) {  // a 1.5 mm circle in 4 s at 1 kHz
+      const double phase = 2 * std::numbers::pi * (k + 1) * 1e-3 / 4.0;
+      OperatorInput in;
+      in.linear = s0.tip + 0.0015 * (std::cos(phase) - 1.0) * side + 0.0015 * std::sin(phase) * other - tip;
+      const CycleResult& r = solver.step(q, in);
+      if (is_hold(r.status)) {
+        ++holds;
+        continue;
+      }
+      q += r.dq;
+      tip = r.after.tip;
+      // within the polygon's allowance ε/cos(π/n) − ε (plus the verification slack)
+      INFO("facets " << facets << ", cycle " << k);
+      REQUIRE(r.residuals[0] <= 2.5e-5 / std::cos(std::numbers::pi / facets) - 2.5e-5 + 1.2e-8);
+    }
+    INFO("facets " << facets);
+    CHECK(holds == 0);
+  }
+}
+
 TEST_CASE("a soft fixture pulls, never holds", "[problem]") {
   const RobotModel robot = cartesian_tool(0.01, 0.5);
   FixtureOptions soft;
