@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The long mode of the randomized safety-property runner (issue 7): ≥ 10^6 cycles.
 #
-#   scripts/property-long.sh [CASES]    CASES (default 1000000, about 7·10^6 cycles, ~3 min)
+#   scripts/property-long.sh [CASES]    CASES (default 1000000, about 7·10^6 cycles, ~2.5 min)
 #
 # Environment: VFIX_SEED (default 20181206), VFIX_BUILD_DIR (default build/release),
 # VFIX_JOBS (default 2). Builds vfix_property_runner in Release, runs it at low priority,

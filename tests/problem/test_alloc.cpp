@@ -76,7 +76,7 @@ TEST_CASE("the cycle does not allocate after setup (linear and exact mode)", "[p
     WARN("allocation counting disabled in this build (sanitizers): skipped");
     return;
   }
-  const int cycles = vfix::test::count(5000);
+  const int cycles = vfix::test::count(12500);  // 4 scenarios × 2 modes: 10⁵ cycles
   for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
     std::mt19937_64 rng(vfix::test::seed() + 40);
     auto list = scenarios(mode, rng);
