@@ -3,8 +3,8 @@
 #
 #   vfix run data/scenarios/retinal_vein_cannulation.yaml --out traj.csv
 #
-# Figures and their sources are in /work/shared/reference/eye-and-robot.md ("*" there marks an
-# assumption); the geometry below is derived in docs/scenario-format.md ("The demo").
+# Each figure below names its source; "*" marks an assumption made for vfix. The geometry is
+# derived in docs/scenario-format.md ("The demo").
 #
 # Geometry (base frame of data/urdf/retinal_robot.urdf, metres):
 #   start      q0 = j4 −20°: tip (0.005130, −0.699, −0.014095), shaft d = (sin 20°, 0, −cos 20°)

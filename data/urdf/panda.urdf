@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   Franka Emika Panda, 7 DOF, kinematics only, written from the published modified (Craig) DH
-  parameters of the Franka documentation, as listed in /work/shared/reference/eye-and-robot.md:
+  parameters of the Franka documentation:
     a     = [0, 0, 0, 0.0825, -0.0825, 0, 0.088] m        (a_{i-1})
     d     = [0.333, 0, 0.316, 0, 0.384, 0, 0] m           (d_i)
     alpha = [0, -pi/2, pi/2, pi/2, -pi/2, pi/2, pi/2] rad  (alpha_{i-1})

@@ -4,9 +4,9 @@
   of motion (RCM) + tool insertion. Units: metres, radians, seconds (URDF / REP-103).
 
   Source of the chain: the public controller of a Beihang eye robot (GitHub
-  changyan100/BeihangEyerobot, kinematics and actuator configuration), as summarized in
-  /work/shared/reference/eye-and-robot.md ("The retinal robot"). Values marked ASSUMED are not
-  in that source and were chosen for vfix; see docs/kinematics.md.
+  changyan100/BeihangEyerobot, kinematics and actuator configuration); the paper's robot (Xiao
+  et al., Robot 40(6), 2018, Beihang University) is not described kinematically in the paper.
+  Values marked ASSUMED are not in that source and were chosen for vfix; see docs/kinematics.md.
 
   Frames at q = 0 (base frame: base_link, z up):
     j1 (SCARA shoulder) at the base origin; j2 (elbow) 0.200 m along -y; the lift j3 and the

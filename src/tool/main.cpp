@@ -1,4 +1,4 @@
-// vfix: the command-line tool (../shared/spec/cli-and-scenarios.md is its contract).
+// vfix: the command-line tool (its contract for users: docs/scenario-format.md and README.md).
 #include <cstdio>
 #include <exception>
 #include <iostream>

@@ -1,7 +1,7 @@
 #pragma once
 // The randomized safety-property runner (issue 7, docs/reliability.md).
 //
-// The promise under test (/work/shared/reference/reliability.md): whatever the input, every
+// The promise under test: whatever the input, every
 // command CycleSolver::step emits is finite, within the joint and increment limits, and
 // satisfies every hard fixture within its tolerance (plus the documented allowance of the form
 // in use); or it is a hold (dq = 0) with a reason.
