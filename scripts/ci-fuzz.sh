@@ -11,8 +11,9 @@
 #
 # New inputs go to build/fuzz/work/<target>/ (the seed corpus fuzz/corpus/<target>/ is only
 # read). A crash, leak, timeout or sanitizer report leaves an artifact in
-# build/fuzz/artifacts/<target>/ (emptied at the start), fuzzing goes on (fork mode), and the
-# script exits 1 at the end. To keep it as a regression
+# build/fuzz/artifacts/<target>/ (emptied at the start) and fuzzing goes on (fork mode); at
+# the end each artifact is replayed alone, and the script exits 1 if one reproduces (one that
+# does not is reported and kept). To keep it as a regression
 # test: copy the artifact to fuzz/regressions/<target>/ (test_fuzz_corpus.cpp replays it in
 # every build) and fix the bug.
 set -euo pipefail
@@ -46,6 +47,12 @@ for t in $targets; do
   artifacts="$build/artifacts/$t"
   rm -rf "$artifacts"
   mkdir -p "$work" "$artifacts"
+  # Only directories that exist (git keeps no empty regressions/<target>/): libFuzzer exits
+  # at once on a missing one.
+  dirs=("$work")
+  for d in "$root/fuzz/corpus/$t" "$root/fuzz/regressions/$t"; do
+    if [[ -d "$d" ]]; then dirs+=("$d"); fi
+  done
   dict=()
   [[ -f "$root/fuzz/$t.dict" ]] && dict=(-dict="$root/fuzz/$t.dict")
   echo "ci-fuzz: $t for $seconds s"
@@ -54,13 +61,31 @@ for t in $targets; do
   "$build/fuzz/vfix_fuzz_$t" -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
       -max_total_time="$seconds" -seed="$fuzz_seed" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" \
-      "$work" "$root/fuzz/corpus/$t" "$root/fuzz/regressions/$t" 2>"$build/fuzz-$t.log" || true
+      "${dirs[@]}" 2>"$build/fuzz-$t.log" || true
   found=$(find "$artifacts" -type f | wc -l)
   if [[ "$found" -gt 0 ]]; then
-    failed+=("$t")
     echo "ci-fuzz: $t: $found finding(s) in $artifacts/ (log: $build/fuzz-$t.log)" >&2
     grep -hE "invariant broken|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error|SUMMARY" \
       "$build/fuzz-$t.log" | sort | uniq -c | sed "s/^/ci-fuzz: $t /" >&2 || true
+    # A finding fails the run when it reproduces alone (then it can become a regression
+    # test); one that does not (it depended on the state left by earlier inputs of the same
+    # fork job) is reported and kept, but cannot be acted on from the artifact alone.
+    reproduced=0
+    while IFS= read -r -d '' a; do
+      if "$build/fuzz/vfix_fuzz_$t" -runs=3 "$a" >"$a.replay.log" 2>&1; then
+        echo "ci-fuzz: $t: $(basename "$a") does not reproduce alone (kept; replay log $a.replay.log)" >&2
+      else
+        echo "ci-fuzz: $t: $(basename "$a") reproduces alone:" >&2
+        grep -E "ERROR|SUMMARY|#[0-9]+ " "$a.replay.log" | head -12 | sed "s/^/ci-fuzz:   /" >&2 || true
+        reproduced=$((reproduced + 1))
+      fi
+    done < <(find "$artifacts" -type f ! -name '*.replay.log' -print0)
+    if [[ "$reproduced" -gt 0 ]]; then failed+=("$t"); fi
+  fi
+  if ! grep -qE "^#[0-9]+: cov: .* exec/s" "$build/fuzz-$t.log"; then
+    echo "ci-fuzz: $t did not fuzz (log: $build/fuzz-$t.log):" >&2
+    tail -3 "$build/fuzz-$t.log" | sed "s/^/ci-fuzz:   /" >&2
+    failed+=("$t")
   fi
   grep -E "^#[0-9]+: cov: .* exec/s" "$build/fuzz-$t.log" | tail -1 | sed "s/^/ci-fuzz: $t last: /" || true
 done
