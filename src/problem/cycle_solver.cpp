@@ -411,9 +411,9 @@ double CycleSolver::Impl::input_scale(const Eigen::Ref<const Matrix3X>& Jv, cons
   constexpr double kInputReach = 1e3;
   double reach_v = 0.0, reach_w = 0.0;
   for (int k = 0; k < n; ++k) {
-    const double dq = std::max(std::abs(lb[k]), std::abs(ub[k]));
-    reach_v += Jv.col(k).norm() * dq;
-    reach_w += Jw.col(k).norm() * dq;
+    const double step = std::max(std::abs(lb[k]), std::abs(ub[k]));
+    reach_v += Jv.col(k).norm() * step;
+    reach_w += Jw.col(k).norm() * step;
   }
   double scale = 1.0;
   // Largest entries, not norms: ‖(DBL_MAX, DBL_MAX, 0)‖ overflows.
@@ -488,7 +488,8 @@ void CycleSolver::Impl::plan_blocks(double slack, bool hold_gauge) noexcept {
   // is simply moved back in by the rows, unless that turns out infeasible (near_outside).
   // hold_gauge (the re-plan after that): a facet block outside its polytope but inside the
   // ball the polytope is stated to lie in gets its rows at its current gauge instead — not
-  // further out in any facet direction — so that it cannot make the stack infeasible.
+  // further out in any facet direction — so that its own overshoot alone does not make the
+  // stack infeasible (the verification still bounds the true residual).
   const bool linear_mode = cfg.mode == SolveMode::linear;
   const double tol = cfg.qp_feasibility_tolerance;
   near_outside = false;
