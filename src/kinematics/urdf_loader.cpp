@@ -89,7 +89,10 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& s
   urdf::ModelInterfaceSharedPtr model;
   std::string exception_text;
   try {
-    model = urdf::parseURDF(xml);
+    // TinyXML 1 (under urdfdom) compares entity names with strncmp past the end of a text
+    // that ends inside an entity ("...&am"): an out-of-bounds read found by fuzzing. Trailing
+    // spaces, which XML ignores after the root element, keep that read inside the buffer.
+    model = urdf::parseURDF(xml + std::string(16, ' '));
   } catch (const std::exception& e) {
     exception_text = e.what();
   } catch (...) {
