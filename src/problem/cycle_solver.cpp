@@ -201,6 +201,7 @@ struct CycleSolver::Impl {
   void add_conflict(int who) noexcept;
   CycleStatus solve_qp_modes() noexcept;
   CycleStatus resolve_qp() noexcept;
+  CycleStatus solve_qp_shifted(double mu) noexcept;
   void build_nonlinear() noexcept;
   QpStatus run_sqp(const VecX* start) noexcept;
   CycleStatus solve_nonlinear() noexcept;
@@ -1116,9 +1117,15 @@ CycleStatus CycleSolver::Impl::solve_qp_modes() noexcept {
 
 CycleStatus CycleSolver::Impl::resolve_qp() noexcept {
   // The main problem again with the current plan (after tighten()), warm from this cycle.
+  return solve_qp_shifted(0.0);
+}
+
+CycleStatus CycleSolver::Impl::solve_qp_shifted(double mu) noexcept {
+  // The main QP with the Hessian H + μI and the current plan, warm from this cycle.
   qp.n = n;
   qp.p = 0;
   qp.H.topLeftCorner(n, n) = H_main;
+  for (int i = 0; i < n; ++i) qp.H(i, i) += mu;
   qp.g.head(n) = g_main;
   qp.lb.head(n) = lb;
   qp.ub.head(n) = ub;
@@ -1220,21 +1227,7 @@ CycleStatus CycleSolver::Impl::solve_shifted(double mu) noexcept {
     x0 = dq;
     return run_sqp(&x0) == QpStatus::solved ? CycleStatus::ok : CycleStatus::solver_failure;
   }
-  qp.H.topLeftCorner(n, n) = H_main;
-  for (int i = 0; i < n; ++i) qp.H(i, i) += mu;
-  qp.g.head(n) = g_main;
-  qp.lb.head(n) = lb;
-  qp.ub.head(n) = ub;
-  const LoopOutcome out = run_loop(qp, true);
-  if (out == LoopOutcome::infeasible) {
-    collect_conflict(solver.result());
-    return CycleStatus::infeasible;
-  }
-  if (out == LoopOutcome::failure || solver.result().status != QpStatus::solved) return CycleStatus::solver_failure;
-  dq = solver.result().x;
-  res.rows = qp.m;
-  remember(solver.result());
-  return CycleStatus::ok;
+  return solve_qp_shifted(mu);
 }
 
 CycleStatus CycleSolver::Impl::enforce_step_norm() noexcept {

@@ -106,6 +106,16 @@ class WrongColumnsFixture final : public Fixture {
   double residual(const ToolState&) const noexcept override { return -1.0; }
 };
 
+/// A call that builds a CycleSolver without fixtures from the default config changed by `change`.
+template <class Change>
+auto constructs_with(const RobotModel& model, Change change) {
+  return [&model, change] {
+    CycleConfig c;
+    change(c);
+    CycleSolver s(model, none(), c);
+  };
+}
+
 std::vector<std::unique_ptr<Fixture>> one(std::unique_ptr<Fixture> f) {
   std::vector<std::unique_ptr<Fixture>> v;
   v.push_back(std::move(f));
@@ -172,13 +182,7 @@ TEST_CASE("bad input, fixtures: facet counts have an upper bound", "[regression]
 
 TEST_CASE("bad input, CycleConfig: every field out of range is rejected with its name") {
   const RobotModel model = rel_test::retinal();
-  auto with = [&](auto change) {
-    return [&model, change] {
-      CycleConfig c;
-      change(c);
-      CycleSolver s(model, none(), c);
-    };
-  };
+  auto with = [&model](auto change) { return constructs_with(model, change); };
   check_table({
       {"dt 0", with([](CycleConfig& c) { c.dt = 0.0; }), {"CycleConfig.dt"}},
       {"dt NaN", with([](CycleConfig& c) { c.dt = kNan; }), {"CycleConfig.dt"}},
@@ -203,6 +207,8 @@ TEST_CASE("bad input, CycleConfig: every field out of range is rejected with its
       {"second_order_tolerance NaN", with([](CycleConfig& c) { c.second_order_tolerance = kNan; }), {"CycleConfig.second_order_tolerance"}},
       {"recovery_min_progress 2", with([](CycleConfig& c) { c.recovery_min_progress = 2.0; }), {"CycleConfig.recovery_min_progress"}},
       {"max_rounds 0", with([](CycleConfig& c) { c.max_rounds = 0; }), {"CycleConfig.max_rounds"}},
+      {"verify_halvings -1", with([](CycleConfig& c) { c.verify_halvings = -1; }), {"CycleConfig.verify_halvings"}},
+      {"verify_halvings 61", with([](CycleConfig& c) { c.verify_halvings = 61; }), {"CycleConfig.verify_halvings"}},
       {"qp_feasibility_tolerance 0", with([](CycleConfig& c) { c.qp_feasibility_tolerance = 0.0; }), {"CycleConfig.qp_feasibility_tolerance"}},
       {"nlopt_xtol_rel negative", with([](CycleConfig& c) { c.nlopt_xtol_rel = -1.0; }), {"CycleConfig.nlopt_xtol_rel"}},
       {"nlopt_max_evaluations 0", with([](CycleConfig& c) { c.nlopt_max_evaluations = 0; }), {"CycleConfig.nlopt_max_evaluations"}},
@@ -211,13 +217,7 @@ TEST_CASE("bad input, CycleConfig: every field out of range is rejected with its
 
 TEST_CASE("bad input, CycleConfig: values the header rules out are not accepted silently", "[regression]") {
   const RobotModel model = rel_test::retinal();
-  auto with = [&](auto change) {
-    return [&model, change] {
-      CycleConfig c;
-      change(c);
-      CycleSolver s(model, none(), c);
-    };
-  };
+  auto with = [&model](auto change) { return constructs_with(model, change); };
   check_table({
       // "fraction of the URDF velocity limits used": 5 would command 5x the URDF limits
       // (ControllerSettings and the scenario format both require (0, 1]).

@@ -237,6 +237,9 @@ TEST_CASE("active set: NaN, Inf and wrong sizes are invalid input") {
   QpSettings bad;
   bad.feasibility_tolerance = -1.0;
   CHECK_THROWS_AS(ActiveSetQp(3, 3, 0, bad), std::invalid_argument);
+  QpSettings no_acceptance;
+  no_acceptance.refinement_acceptance = 0.0;
+  CHECK_THROWS_AS(ActiveSetQp(3, 3, 0, no_acceptance), std::invalid_argument);
 }
 
 TEST_CASE("active set: resume after appending rows equals a cold solve (facet-like rows)") {
