@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <fstream>
+#include <iomanip>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -718,6 +720,19 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
 
 // ---- the run ---------------------------------------------------------------------------------
 
+/// One cycle's outcome as a line of the golden record (RunnerOptions::golden_path).
+void write_golden_line(std::ostream& os, std::int64_t case_index, int cycle, const CycleResult& r) {
+  os << case_index << ' ' << cycle << ' ' << vfix::to_string(r.status) << ' ' << vfix::to_string(r.qp_status)
+     << ' ' << r.failed_fixture << ' ' << r.rounds << ' ' << r.rows << ' ' << r.solves << ' ' << r.corrections
+     << ' ' << r.halvings << ' ' << r.qp_iterations << " c";
+  for (int w : r.conflicting) os << ' ' << w;
+  os << " dq";
+  for (Eigen::Index k = 0; k < r.dq.size(); ++k) os << ' ' << r.dq[k];
+  os << " res";
+  for (double v : r.residuals) os << ' ' << v;
+  os << '\n';
+}
+
 RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
   RunSummary sum;
   const RobotPool pool = load_pool(opt.data_dir);
@@ -731,6 +746,12 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
     }
     v.clear();
   };
+  std::ofstream golden;
+  if (!opt.golden_path.empty()) {
+    golden.open(opt.golden_path);
+    if (!golden) throw std::runtime_error("cannot write " + opt.golden_path);
+    golden << std::setprecision(17);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t ci = opt.first; ci < opt.first + opt.count; ++ci) {
     Rng rng(opt.seed, static_cast<std::uint64_t>(ci));
@@ -885,6 +906,7 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
           else ++it->second.first;
         }
       }
+      if (golden.is_open()) write_golden_line(golden, ci, c, r);
       // The promise is checked at the true state q (a corrupted qc must give invalid_input).
       checker.check(q, input_valid, r, ci, c, found, sum.stats);
       if (opt.verbose) {

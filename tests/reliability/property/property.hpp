@@ -116,6 +116,10 @@ struct RunnerOptions {
   /// although the zero step was feasible is written there as case<I>_cycle<C>.json
   /// (solvers/qp_json.hpp; `vfix qp` reads it).
   std::string dump_dir;
+  /// If set: every cycle's outcome (status, counters, conflicts, dq, residuals, numbers with
+  /// 17 significant digits) is written there, one line per cycle, to compare two builds of the
+  /// library exactly (scripts/golden-compare.py).
+  std::string golden_path;
 };
 
 /// Result of a run.

@@ -2,6 +2,7 @@
 //
 //   vfix_property_runner [--seed S] [--count N] [--first I] [--case I] [--verbose]
 //                        [--no-nonlinear] [--max-reports K] [--data DIR] [--dump-qp DIR]
+//                        [--golden FILE]
 //
 // Exit 0: no violation; 1: at least one violation (each printed with its replay command);
 // 2: bad command line or the shipped robots could not be loaded.
@@ -18,6 +19,7 @@ namespace {
 void usage(std::ostream& os) {
   os << "usage: vfix_property_runner [--seed S] [--count N] [--first I] [--case I] [--verbose]\n"
         "                            [--no-nonlinear] [--max-reports K] [--data DIR] [--dump-qp DIR]\n"
+        "                            [--golden FILE]\n"
         "  --seed S        base seed (default 20181206); case i is drawn from (S, i) alone\n"
         "  --count N       number of cases (default 10000)\n"
         "  --first I       index of the first case (default 0)\n"
@@ -26,7 +28,8 @@ void usage(std::ostream& os) {
         "  --no-nonlinear  do not draw SolveMode::nonlinear cases\n"
         "  --max-reports K violations printed in full (default 20)\n"
         "  --data DIR      directory holding urdf/*.urdf (default: the source tree's data/)\n"
-        "  --dump-qp DIR   write the QP of every infeasible / solver_failure answer to a feasible cycle to DIR\n";
+        "  --dump-qp DIR   write the QP of every infeasible / solver_failure answer to a feasible cycle to DIR\n"
+        "  --golden FILE   write every cycle's outcome (status, counters, dq, residuals) to FILE\n";
 }
 
 bool parse_int(const std::string& s, long long& out) {
@@ -89,6 +92,12 @@ int main(int argc, char** argv) {
         value = argv[++i];
       }
       opt.dump_dir = value;
+    } else if (a == "--golden") {
+      if (!has_eq) {
+        if (i + 1 >= argc) { std::cerr << "vfix_property_runner: --golden: expected a file\n"; return 2; }
+        value = argv[++i];
+      }
+      opt.golden_path = value;
     } else if (a == "--data") {
       if (!has_eq) {
         if (i + 1 >= argc) { std::cerr << "vfix_property_runner: --data: expected a directory\n"; return 2; }
