@@ -68,9 +68,12 @@ install(TARGETS vfix EXPORT vfixTargets
 install(DIRECTORY include/vfix DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vfix)
 install(EXPORT vfixTargets NAMESPACE vfix:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vfix)
+# The shipped robots and scenarios, exported to consumers as vfix_DATA_DIR.
+set(VFIX_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/vfix)
 configure_package_config_file(cmake/vfixConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/vfixConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vfix)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vfix
+  PATH_VARS VFIX_INSTALL_DATADIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vfixConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vfixConfig.cmake

@@ -1,5 +1,6 @@
 // The README's tutorial: the retinal robot pivots about the scleral port inside the eye while
 // the operator draws a small circle, with the port RCM and the eye sphere as hard fixtures.
+// VFIX_DATA_DIR is the folder of the shipped robots: `vfix_DATA_DIR` of find_package(vfix).
 //
 //   build/release/examples/vfix_example_00_quickstart
 #include <cmath>
@@ -13,7 +14,7 @@ int main() {
   using namespace vfix;
   // 1. The robot, from the shipped URDF (base_link → tool_tip, 6 DOF).
   const RobotModel robot =
-      load_urdf_file(VFIX_SOURCE_DIR "/data/urdf/retinal_robot.urdf", "tool_tip");
+      load_urdf_file(VFIX_DATA_DIR "/urdf/retinal_robot.urdf", "tool_tip");
   VecX q = VecX::Zero(robot.dof());
   q[3] = -20.0 * M_PI / 180.0;  // RCM pitch −20°
 

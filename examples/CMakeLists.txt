@@ -4,7 +4,9 @@ foreach(src ${example_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(vfix_example_${name} ${src})
   target_link_libraries(vfix_example_${name} PRIVATE vfix vfix_warnings)
-  target_compile_definitions(vfix_example_${name} PRIVATE VFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # VFIX_DATA_DIR: the shipped robots, as an installed package's vfix_DATA_DIR gives them.
+  target_compile_definitions(vfix_example_${name} PRIVATE VFIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             VFIX_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endforeach()
 
 # The examples are documentation: the test suite runs each one (exit 0 = its checks held).

@@ -1,0 +1,15 @@
+# read_readme_tutorial(README OUT): the C++ program of the README's tutorial, i.e. the fenced
+# ```cpp block between <!-- tutorial:begin --> and <!-- tutorial:end -->, as a reader copies it.
+function(read_readme_tutorial readme_path out)
+  file(READ ${readme_path} readme)
+  string(FIND "${readme}" "<!-- tutorial:begin -->" begin)
+  string(FIND "${readme}" "<!-- tutorial:end -->" end)
+  if(begin LESS 0 OR end LESS begin)
+    message(FATAL_ERROR "${readme_path}: no <!-- tutorial:begin --> ... <!-- tutorial:end --> block")
+  endif()
+  math(EXPR length "${end} - ${begin}")
+  string(SUBSTRING "${readme}" ${begin} ${length} block)
+  string(REGEX REPLACE "^[^\n]*\n```cpp\n" "" block "${block}")
+  string(REGEX REPLACE "```[ \n]*$" "" block "${block}")
+  set(${out} "${block}" PARENT_SCOPE)
+endfunction()
