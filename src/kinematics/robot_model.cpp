@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "vfix/kinematics/names.hpp"
+
 namespace vfix {
 
 std::string_view to_string(JointType type) noexcept {
@@ -21,7 +23,7 @@ std::string_view to_string(JointType type) noexcept {
 namespace {
 
 [[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw std::invalid_argument(source + ": " + what);
+  throw std::invalid_argument(escape_for_message(source + ": " + what));
 }
 
 std::string joint_ref(const Joint& j) { return "joint '" + j.name + "'"; }
@@ -33,8 +35,14 @@ std::string number(double v) {
   return std::string(buf, r.ptr);
 }
 
+void check_name(const std::string& source, std::string_view kind, const std::string& name) {
+  const std::string_view problem = name_problem(name);
+  if (!problem.empty()) fail(source, std::string(kind) + " '" + name + "': the name " + std::string(problem));
+}
+
 void check_joint(const std::string& source, const Joint& j) {
   if (j.name.empty()) fail(source, "a joint has an empty name");
+  check_name(source, "joint", j.name);
   if (!j.origin.matrix().allFinite())
     fail(source, joint_ref(j) + ": origin is not finite");
   const Mat3 r = j.origin.linear();
@@ -64,6 +72,8 @@ RobotModel::RobotModel(std::vector<Joint> chain, std::string source)
     : chain_(std::move(chain)), source_(std::move(source)) {
   if (chain_.empty()) fail(source_, "the chain has no joints (base and tip are the same link?)");
   std::unordered_set<std::string> joint_names;
+  check_name(source_, "link", chain_.front().parent_link);
+  std::unordered_set<std::string> link_names{chain_.front().parent_link};
   links_.push_back(chain_.front().parent_link);
   moving_before_.push_back(0);
   for (std::size_t i = 0; i < chain_.size(); ++i) {
@@ -73,8 +83,9 @@ RobotModel::RobotModel(std::vector<Joint> chain, std::string source)
     if (j.parent_link != links_.back())
       fail(source_, joint_ref(j) + ": parent link '" + j.parent_link + "' is not the child of the previous joint ('" + links_.back() + "')");
     if (j.child_link.empty() || j.parent_link.empty()) fail(source_, joint_ref(j) + ": empty link name");
-    for (const auto& l : links_)
-      if (l == j.child_link) fail(source_, joint_ref(j) + ": link '" + j.child_link + "' appears twice in the chain");
+    check_name(source_, "link", j.child_link);
+    if (!link_names.insert(j.child_link).second)
+      fail(source_, joint_ref(j) + ": link '" + j.child_link + "' appears twice in the chain");
     if (j.type == JointType::continuous) {
       j.lower = -std::numeric_limits<double>::infinity();
       j.upper = std::numeric_limits<double>::infinity();

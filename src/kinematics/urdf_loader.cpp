@@ -18,42 +18,68 @@
 #include <console_bridge/console.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
-#include <cstdio>
+
+#include "urdf_tree.hpp"
+#include "vfix/kinematics/names.hpp"
 
 namespace vfix {
 namespace {
 
-/// Error messages are one line: names taken from the file may hold control characters
-/// (a newline in a link name), which are shown escaped.
-std::string escape_controls(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (u < 0x20 || u == 0x7f) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", u);
-      out += hex;
-    } else {
-      out.push_back(c);
+using urdf_detail::fail;
+using urdf_detail::in_quotes;
+using urdf_detail::list_names;
+
+/// Deepest element nesting accepted. TinyXML parses (and frees) nested elements recursively, so
+/// a file of 10^5 nested elements overflows the stack; a URDF needs about 5 levels
+/// (robot/link/visual/geometry/mesh), generated ones with plugin blocks a few more.
+constexpr int kMaxXmlDepth = 100;
+
+/// Position of the '>' closing the markup that starts at `from`, skipping quoted attribute values.
+std::size_t markup_end(const std::string& xml, std::size_t from) {
+  char quote = 0;
+  for (std::size_t i = from; i < xml.size(); ++i) {
+    if (quote) {
+      if (xml[i] == quote) quote = 0;
+    } else if (xml[i] == '"' || xml[i] == '\'') {
+      quote = xml[i];
+    } else if (xml[i] == '>') {
+      return i;
     }
   }
-  return out;
+  return std::string::npos;
 }
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw std::invalid_argument(escape_controls(source + ": " + what));
-}
-
-std::string in_quotes(std::string_view s) {
-  std::string out(1, '\'');
-  out.append(s);
-  out.push_back('\'');
-  return out;
+/// Refuses elements nested deeper than kMaxXmlDepth before TinyXML sees them. Comments, CDATA,
+/// processing instructions and declarations (<!DOCTYPE ...>) do not nest; text holds no '<'.
+void check_xml_depth(const std::string& xml, const std::string& source) {
+  int depth = 0;
+  for (std::size_t i = xml.find('<'); i != std::string::npos; i = xml.find('<', i)) {
+    const auto skip_to = [&](std::string_view end) {
+      const std::size_t e = xml.find(end, i);
+      return e == std::string::npos ? e : e + end.size();
+    };
+    const std::string_view at = std::string_view(xml).substr(i);
+    std::size_t next = 0;
+    if (at.starts_with("<!--")) {
+      next = skip_to("-->");
+    } else if (at.starts_with("<![CDATA[")) {
+      next = skip_to("]]>");
+    } else if (at.starts_with("<?")) {
+      next = skip_to("?>");
+    } else {
+      const std::size_t end = markup_end(xml, i + 1);
+      if (end == std::string::npos) return;  // unterminated: TinyXML reports it
+      if (at.starts_with("</")) {
+        --depth;
+      } else if (!at.starts_with("<!") && xml[end - 1] != '/' && ++depth > kMaxXmlDepth) {
+        fail(source, "not a valid URDF: XML elements are nested more than " + std::to_string(kMaxXmlDepth) +
+                         " deep (at byte " + std::to_string(i) + ")");
+      }
+      next = end + 1;
+    }
+    if (next == std::string::npos) return;
+    i = next;
+  }
 }
 
 /// Collects what urdfdom prints through console_bridge, so that it reaches the user once, inside
@@ -80,6 +106,23 @@ class CaptureHandler final : public console_bridge::OutputHandler {
   std::vector<std::string> messages_;
 };
 
+/// urdfdom's model, whose links own their children (shared_ptr): a cycle in the file would leak
+/// and a long chain would be freed by a recursion as deep as the chain. Dropping the child
+/// lists first frees every link on its own.
+class ParsedUrdf {
+ public:
+  explicit ParsedUrdf(urdf::ModelInterfaceSharedPtr model) : model_(std::move(model)) {}
+  ParsedUrdf(const ParsedUrdf&) = delete;
+  ParsedUrdf& operator=(const ParsedUrdf&) = delete;
+  ~ParsedUrdf() {
+    for (auto& [name, link] : model_->links_) link->child_links.clear();
+  }
+  const urdf::ModelInterface& operator*() const noexcept { return *model_; }
+
+ private:
+  urdf::ModelInterfaceSharedPtr model_;
+};
+
 urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& source) {
   // console_bridge's handler is process-global: one parse at a time swaps it.
   static std::mutex mutex;
@@ -92,7 +135,11 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& s
     // TinyXML 1 (under urdfdom) compares entity names with strncmp past the end of a text
     // that ends inside an entity ("...&am"): an out-of-bounds read found by fuzzing. Trailing
     // spaces, which XML ignores after the root element, keep that read inside the buffer.
-    model = urdf::parseURDF(xml + std::string(16, ' '));
+    // Without a byte-order mark or an encoding declaration TinyXML decodes character
+    // references as single bytes ("&#xE4;" -> 0xE4, "&#x20AC;" -> 0xAC): the mark makes it
+    // read the text as UTF-8, which is what names must be (names.hpp).
+    const std::string_view bom = "\xEF\xBB\xBF";
+    model = urdf::parseURDF((xml.starts_with(bom) ? std::string() : std::string(bom)) + xml + std::string(16, ' '));
   } catch (const std::exception& e) {
     exception_text = e.what();
   } catch (...) {
@@ -107,27 +154,10 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& s
   return model;
 }
 
-std::string list_names(const std::vector<std::string>& names, std::size_t max_shown = 12) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size() && i < max_shown; ++i) out += (i ? ", " : "") + names[i];
-  if (names.size() > max_shown) out += ", ... (" + std::to_string(names.size()) + " in all)";
-  return out;
-}
-
 std::vector<std::string> all_link_names(const urdf::ModelInterface& model) {
   std::vector<std::string> names;
   for (const auto& [name, link] : model.links_) names.push_back(name);
   return names;
-}
-
-/// Leaf links in the subtree below `base` (base itself excluded), depth first.
-void collect_leaves(const urdf::Link& link, std::vector<std::string>& leaves, bool is_base) {
-  if (link.child_links.empty()) {
-    if (!is_base) leaves.push_back(link.name);
-    return;
-  }
-  for (const auto& child : link.child_links)
-    if (child) collect_leaves(*child, leaves, false);
 }
 
 std::string joint_ref(const urdf::Joint& j) { return "joint " + in_quotes(j.name); }
@@ -225,8 +255,7 @@ RobotModel build(const urdf::ModelInterface& model, std::string_view tip, std::s
 
   std::string tip_name(tip);
   if (tip_name.empty()) {
-    std::vector<std::string> leaves;
-    collect_leaves(*base_link, leaves, true);
+    const std::vector<std::string> leaves = urdf_detail::leaf_links(*base_link);
     if (leaves.empty()) fail(source, "no tip link given and base link " + in_quotes(base_link->name) + " has no links below it");
     if (leaves.size() > 1)
       fail(source, "no tip link given and the links below " + in_quotes(base_link->name) +
@@ -246,8 +275,11 @@ RobotModel build(const urdf::ModelInterface& model, std::string_view tip, std::s
     const urdf::JointConstSharedPtr pj = link->parent_joint;
     const urdf::LinkConstSharedPtr parent = link->getParent();
     if (!pj || !parent) {
-      std::string chain;
-      for (auto it = path.rbegin(); it != path.rend(); ++it) chain += (chain.empty() ? "" : " -> ") + *it;
+      constexpr std::size_t kShown = 12;  // the end of a long chain: the root, "...", the tip's ancestors
+      std::string chain = path.size() > kShown ? path.back() + " -> ..." : "";
+      for (auto it = path.rbegin() + static_cast<std::ptrdiff_t>(path.size() > kShown ? path.size() - kShown + 1 : 0);
+           it != path.rend(); ++it)
+        chain += (chain.empty() ? "" : " -> ") + *it;
       fail(source, "tip link " + in_quotes(tip_name) + " is not downstream of base link " + in_quotes(base_link->name) +
                        " (its chain from the root is " + chain + ")");
     }
@@ -267,13 +299,11 @@ RobotModel build(const urdf::ModelInterface& model, std::string_view tip, std::s
 RobotModel load_urdf_string(const std::string& xml, std::string_view tip, std::string_view base,
                             std::string source) {
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) fail(source, "the URDF text is empty");
-  const urdf::ModelInterfaceSharedPtr model = parse(xml, source);
-  try {
-    return build(*model, tip, base, source);
-  } catch (const std::invalid_argument& e) {
-    // RobotModel's own checks quote names from the file too: keep the message one line.
-    throw std::invalid_argument(escape_controls(e.what()));
-  }
+  check_xml_depth(xml, source);
+  const ParsedUrdf model(parse(xml, source));
+  urdf_detail::check_names(*model, source);
+  urdf_detail::check_tree(*model, source);
+  return build(*model, tip, base, source);
 }
 
 RobotModel load_urdf_file(const std::string& path, std::string_view tip, std::string_view base) {

@@ -42,6 +42,9 @@ J2 with(void (*edit)(J2&)) {
   return j;
 }
 
+/// A joint whose parent is its child, below the chain's tip.
+const std::string kLoop = "<joint name=\"loop\" type=\"fixed\"><parent link=\"c\"/><child link=\"c\"/></joint>";
+
 struct Case {
   const char* what;
   std::string xml;
@@ -98,6 +101,26 @@ std::vector<Case> cases() {
       {"not XML", "this is not < a URDF", "c", "", {"not a valid URDF"}},
       {"no robot element", "<foo/>", "c", "", {"robot"}},
       {"empty text", "  \n", "c", "", {"empty"}},
+      // --- graphs that are not trees (urdfdom accepts these; a walk of them never ends) ---
+      {"self-loop joint", chain(J2{}, "", kLoop), "", "", {"not a tree", "joint 'loop'", "link 'c' as both its parent and its child"}},
+      {"self-loop joint, tip and base given", chain(J2{}, "", kLoop), "c", "a", {"not a tree", "joint 'loop'"}},
+      {"two-link cycle (a link with two parents)",
+       chain(J2{}, "", "<joint name=\"back\" type=\"fixed\"><parent link=\"c\"/><child link=\"b\"/></joint>"), "", "",
+       {"not a tree", "link 'b' is the child of two joints, 'back' and 'j1'"}},
+      {"second parent from the side",
+       chain(J2{}, "<link name=\"d\"/>",
+             "<joint name=\"jd\" type=\"fixed\"><parent link=\"a\"/><child link=\"d\"/></joint>"
+             "<joint name=\"side\" type=\"fixed\"><parent link=\"d\"/><child link=\"c\"/></joint>"),
+       "c", "", {"not a tree", "link 'c' is the child of two joints, 'j2' and 'side'"}},
+      {"a cycle the root does not reach, a link hanging below it",
+       chain(J2{}, "<link name=\"w\"/><link name=\"x\"/><link name=\"y\"/>",
+             "<joint name=\"jx\" type=\"fixed\"><parent link=\"x\"/><child link=\"y\"/></joint>"
+             "<joint name=\"jy\" type=\"fixed\"><parent link=\"y\"/><child link=\"x\"/></joint>"
+             "<joint name=\"jw\" type=\"fixed\"><parent link=\"x\"/><child link=\"w\"/></joint>"),
+       "c", "", {"not a tree", "joints jy, jx form a cycle through link 'x'", "root link 'a' does not reach"}},
+      {"every link has a parent (no root)",
+       chain(J2{}, "", "<joint name=\"back\" type=\"fixed\"><parent link=\"c\"/><child link=\"a\"/></joint>"), "c", "",
+       {"not a valid URDF", "root"}},
       // --- the chain asked for ---
       {"tip does not exist", chain(J2{}), "nowhere", "", {"tip link 'nowhere' does not exist", "a, b, c"}},
       {"base does not exist", chain(J2{}), "c", "nowhere", {"base link 'nowhere' does not exist"}},

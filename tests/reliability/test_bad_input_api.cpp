@@ -144,7 +144,7 @@ TEST_CASE("bad input, fixtures: huge finite directions are rejected or normalize
   unit_or_throws("direction", [&] { return DirectionFixture(huge, 1e-3); }, [](const DirectionFixture& f) { return f.direction(); });
   unit_or_throws("spin", [&] { return SpinFixture(huge, 1e-3); }, [](const SpinFixture& f) { return f.direction(); });
   unit_or_throws("plane", [&] { return PlaneFixture(p, huge, PlaneSide::on, 1e-3); }, [](const PlaneFixture& f) { return f.normal(); });
-  unit_or_throws("rcm_cone", [&] { return RcmConeFixture(p, huge, 0.5, 1e-3, 0.1); }, [](const RcmConeFixture& f) { return f.axis(); });
+  unit_or_throws("rcm_cone", [&] { return RcmConeFixture(RcmConeSettings{.apex = p, .axis = huge, .half_angle = 0.5, .epsilon = 1e-3, .angle_epsilon = 0.1}); }, [](const RcmConeFixture& f) { return f.axis(); });
   }
 }
 
@@ -161,10 +161,10 @@ TEST_CASE("bad input, fixtures: option gaps (weights, recovery steps, facet coun
       {"soft weight negative", [&] { LineFixture(p, z, 1e-3, opts([](FixtureOptions& o) { o.role = FixtureRole::soft; o.weight = -2.0; })); }, {"line fixture 'g'", "weight"}},
       {"recovery_step inf", [&] { PlaneFixture(p, z, PlaneSide::below, 1e-3, opts([](FixtureOptions& o) { o.recovery_step = kInf; })); }, {"plane fixture 'g'", "recovery_step"}},
       {"recovery_step -inf", [&] { SpinFixture(z, 0.1, opts([](FixtureOptions& o) { o.recovery_step = -kInf; })); }, {"spin fixture 'g'", "recovery_step"}},
-      {"sphere facets n negative", [&] { SphereFixture(p, 0.01, SphereMode::inside, 0.0, 1e-4, opts([](FixtureOptions& o) { o.facets_n = -12; })); }, {"sphere fixture 'g'", "facets n"}},
+      {"sphere facets n negative", [&] { SphereFixture(SphereSettings{.center = p, .radius = 0.01, .mode = SphereMode::inside, .offset = 0.0, .epsilon = 1e-4}, opts([](FixtureOptions& o) { o.facets_n = -12; })); }, {"sphere fixture 'g'", "facets n"}},
       {"port facets n INT_MIN", [&] { PortRcmFixture(p, 1e-4, opts([](FixtureOptions& o) { o.facets_n = std::numeric_limits<int>::min(); })); }, {"port_rcm fixture 'g'", "facets n"}},
-      {"sphere offset inf", [&] { SphereFixture(p, 0.01, SphereMode::surface, kInf, 1e-4, opts([](FixtureOptions&) {})); }, {"sphere fixture 'g'", "offset"}},
-      {"cone half_angle -0", [&] { RcmConeFixture(p, z, -0.0, 1e-3, 0.1, opts([](FixtureOptions&) {})); }, {"rcm_cone fixture 'g'", "half_angle"}},
+      {"sphere offset inf", [&] { SphereFixture(SphereSettings{.center = p, .radius = 0.01, .mode = SphereMode::surface, .offset = kInf, .epsilon = 1e-4}, opts([](FixtureOptions&) {})); }, {"sphere fixture 'g'", "offset"}},
+      {"cone half_angle -0", [&] { RcmConeFixture(RcmConeSettings{.apex = p, .axis = z, .half_angle = -0.0, .epsilon = 1e-3, .angle_epsilon = 0.1}, opts([](FixtureOptions&) {})); }, {"rcm_cone fixture 'g'", "half_angle"}},
       {"direction eps just above pi", [&] { DirectionFixture(z, std::nextafter(std::numbers::pi, 4.0), opts([](FixtureOptions&) {})); }, {"direction fixture 'g'", "epsilon"}},
   });
 }
@@ -306,7 +306,7 @@ TEST_CASE("bad input, CycleSolver::step: wrong sizes, NaN and Inf hold and leave
   const Vec3 tip = ws.link_pose(static_cast<int>(model.links().size()) - 1).translation();
   auto make = [&] {
     std::vector<std::unique_ptr<Fixture>> fx;
-    fx.push_back(std::make_unique<SphereFixture>(tip + Vec3(0.05, 0.0, 0.0), 0.2, SphereMode::inside, 0.0, 1e-4));
+    fx.push_back(std::make_unique<SphereFixture>(SphereSettings{.center = tip + Vec3(0.05, 0.0, 0.0), .radius = 0.2, .mode = SphereMode::inside, .offset = 0.0, .epsilon = 1e-4}));
     return CycleSolver(model, std::move(fx), {});
   };
   CycleSolver dirty = make(), clean = make();

@@ -23,6 +23,33 @@ std::string two_joints(const std::string& origin1, const std::string& limit1, co
          "<axis xyz=\"1 0 0\"/>" + limit2 + "</joint></robot>";
 }
 
+/// Links a and b with `depth` nested unknown elements between them.
+std::string nested(int depth) {
+  std::string xml = "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>";
+  for (int i = 0; i < depth; ++i) xml += "<x>";
+  for (int i = 0; i < depth; ++i) xml += "</x>";
+  return xml + "</robot>";
+}
+
+/// A chain root -> l0 -> l1 -> ... -> l<n> (joint "first" fixed, then n revolute joints);
+/// `cyclic`: l<n> is also the parent of l0, and root's only child is a link "side", so that
+/// l0..l<n> form a cycle the root does not reach.
+std::string long_chain(int n, bool cyclic) {
+  std::string xml = "<robot name=\"r\"><link name=\"root\"/>";
+  xml.reserve(static_cast<std::size_t>(n) * 130);
+  for (int i = 0; i <= n; ++i) xml += "<link name=\"l" + std::to_string(i) + "\"/>";
+  const std::string last = "l" + std::to_string(n);
+  xml += cyclic ? "<link name=\"side\"/><joint name=\"to_side\" type=\"fixed\"><parent link=\"root\"/>"
+                  "<child link=\"side\"/></joint><joint name=\"back\" type=\"fixed\"><parent link=\"" + last +
+                      "\"/><child link=\"l0\"/></joint>"
+                : "<joint name=\"first\" type=\"fixed\"><parent link=\"root\"/><child link=\"l0\"/></joint>";
+  for (int i = 0; i < n; ++i)
+    xml += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"l" + std::to_string(i) +
+           "\"/><child link=\"l" + std::to_string(i + 1) + "\"/><axis xyz=\"0 0 1\"/>"
+           "<limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint>";
+  return xml + "</robot>";
+}
+
 const std::string kLimit = "<limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/>";
 
 void expect_rejected(const std::string& what, const std::string& xml, const std::string& tip, double max_seconds = 5.0) {
@@ -61,11 +88,35 @@ TEST_CASE("bad input, URDF: hostile documents are rejected quickly in one line")
   expect_rejected("NUL bytes", std::string(nul, sizeof nul - 1), "a");
   expect_rejected("unterminated", "<robot name=\"r\"><link name=\"a\">", "a");
   expect_rejected("only a BOM", "\xEF\xBB\xBF", "a");
-  std::string deep = "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>";
-  for (int i = 0; i < 2000; ++i) deep += "<x>";
-  for (int i = 0; i < 2000; ++i) deep += "</x>";
-  deep += "</robot>";
-  expect_rejected("2000 nested unknown elements, no joint between a and b", deep, "b");
+  expect_rejected("50 nested unknown elements, no joint between a and b", nested(50), "b");
+  // TinyXML parses and frees nested elements recursively: 10^5 levels overflowed the stack.
+  expect_rejected("100 000 nested unknown elements", nested(100000), "b");
+}
+
+TEST_CASE("bad input, URDF: 100 000-link graphs load or fail in bounded time and stack") {
+  // Every walk of the graph iterates: a valid chain this long loads (also when the tip is
+  // found as the unique leaf), a cycle this long is named, and freeing either does not recurse.
+  const auto t0 = std::chrono::steady_clock::now();
+  const RobotModel m = load_urdf_string(long_chain(100000, false), "");
+  CHECK(m.dof() == 100000);
+  CHECK(m.tip_link() == "l100000");
+  CHECK(load_urdf_string(long_chain(100000, false), "l100000", "l99990").dof() == 10);
+  INFO("valid chains: " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s");
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 20.0);
+  expect_rejected("a chain whose last link is the parent of its first", long_chain(100000, true), "", 10.0);
+  try {
+    (void)load_urdf_string(long_chain(100000, true), "");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("form a cycle") && Catch::Contains("(100001 in all)"));
+    CHECK(std::string(e.what()).size() < 1000);
+  }
+  try {
+    (void)load_urdf_string(long_chain(100000, false), "l99999", "l100000");
+    FAIL_CHECK("a tip above the base accepted");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("is not downstream") && Catch::Contains("root -> ... -> l99989 ->"));
+    CHECK(std::string(e.what()).size() < 1000);
+  }
 }
 
 TEST_CASE("bad input, URDF: a UTF-8 byte-order mark and a 300-joint chain are fine") {

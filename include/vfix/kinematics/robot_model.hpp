@@ -39,7 +39,9 @@ class RobotModel {
   /// @param source names the origin of the model in error messages (a file path, "<string>").
   /// @throws std::invalid_argument naming the source and the joint or link that is wrong:
   ///         broken chain, zero or non-finite axis, lower > upper, non-positive or non-finite
-  ///         velocity limit on a moving joint, non-finite or non-rigid origin, duplicate names.
+  ///         velocity limit on a moving joint, non-finite or non-rigid origin, duplicate names,
+  ///         a joint or link name that name_problem() refuses (empty, control characters, not
+  ///         UTF-8). The message shows names through escape_for_message() (names.hpp).
   RobotModel(std::vector<Joint> chain, std::string source = "<code>");
 
   /// Degrees of freedom: the number of moving joints.
