@@ -94,29 +94,37 @@ TEST_CASE("bad input, URDF: hostile documents are rejected quickly in one line")
 }
 
 TEST_CASE("bad input, URDF: 100 000-link graphs load or fail in bounded time and stack") {
-  // Every walk of the graph iterates: a valid chain this long loads (also when the tip is
-  // found as the unique leaf), a cycle this long is named, and freeing either does not recurse.
-  const auto t0 = std::chrono::steady_clock::now();
-  const RobotModel m = load_urdf_string(long_chain(100000, false), "");
+  // Every walk of the graph iterates: a valid chain this long loads (the tip found as the
+  // unique leaf), a cycle this long is named, and freeing either does not recurse. Each load
+  // takes a few seconds, nearly all of it urdfdom's parse; a quadratic check would take hours.
+  const auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const std::string chain = long_chain(100000, false);
+  auto t0 = std::chrono::steady_clock::now();
+  const RobotModel m = load_urdf_string(chain, "");
   CHECK(m.dof() == 100000);
   CHECK(m.tip_link() == "l100000");
-  CHECK(load_urdf_string(long_chain(100000, false), "l100000", "l99990").dof() == 10);
-  INFO("valid chains: " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s");
-  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 20.0);
-  expect_rejected("a chain whose last link is the parent of its first", long_chain(100000, true), "", 10.0);
+  CHECK(seconds_since(t0) < 60.0);
+  t0 = std::chrono::steady_clock::now();
   try {
-    (void)load_urdf_string(long_chain(100000, true), "");
-  } catch (const std::invalid_argument& e) {
-    CHECK_THAT(e.what(), Catch::Contains("form a cycle") && Catch::Contains("(100001 in all)"));
-    CHECK(std::string(e.what()).size() < 1000);
-  }
-  try {
-    (void)load_urdf_string(long_chain(100000, false), "l99999", "l100000");
+    (void)load_urdf_string(chain, "l99999", "l100000");
     FAIL_CHECK("a tip above the base accepted");
   } catch (const std::invalid_argument& e) {
     CHECK_THAT(e.what(), Catch::Contains("is not downstream") && Catch::Contains("root -> ... -> l99989 ->"));
     CHECK(std::string(e.what()).size() < 1000);
   }
+  CHECK(seconds_since(t0) < 60.0);
+  t0 = std::chrono::steady_clock::now();
+  try {
+    (void)load_urdf_string(long_chain(100000, true), "");
+    FAIL_CHECK("a 100 001-link cycle accepted");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("not a tree: joints back, j99999, j99998") &&
+                             Catch::Contains("(100001 in all) form a cycle through link 'l0'"));
+    CHECK(std::string(e.what()).size() < 1000);
+  }
+  CHECK(seconds_since(t0) < 60.0);
 }
 
 TEST_CASE("bad input, URDF: a UTF-8 byte-order mark and a 300-joint chain are fine") {

@@ -22,10 +22,17 @@
 /// - a moving joint without a `<limit>` element or with a velocity limit that is not a
 ///   positive finite number (a continuous joint needs `<limit velocity=...>` too);
 /// - a non-finite origin xyz or rpy, a non-finite limit;
+/// anywhere in the file:
+/// - a graph that is not a tree: a joint whose parent is its child, a link that is the child
+///   of two joints, a cycle the root does not reach (urdfdom accepts all three);
+/// - a link or joint name that name_problem() refuses (names.hpp: empty, control characters,
+///   not UTF-8); names are shown escaped (escape_for_message()), messages are one line;
+/// - XML elements nested more than 100 deep;
 /// plus: a file that does not exist or cannot be read, XML that does not parse or a model that
 /// urdfdom rejects (its message is included), a base or tip link that does not exist, a tip
 /// that is not downstream of the base, base = tip. urdfdom's console output during parsing is
-/// captured (into the exception message), never printed.
+/// captured (into the exception message), never printed. The text is read as UTF-8. No walk
+/// of the graph recurses: a 100 000-link chain loads, a 100 000-link cycle is named.
 
 #include <string>
 #include <string_view>

@@ -1,0 +1,1 @@
+<robot name="m"><link name="a"/><link name="b&#9;c"/><joint name="j&#x85;" type="revolute"><parent link="a"/><child link="b&#9;c"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>

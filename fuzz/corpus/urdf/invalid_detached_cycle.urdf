@@ -1,0 +1,1 @@
+<robot name="m"><link name="a"/><link name="b"/><link name="x"/><link name="y"/><joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint><joint name="jx" type="fixed"><parent link="x"/><child link="y"/></joint><joint name="jy" type="fixed"><parent link="y"/><child link="x"/></joint></robot>
