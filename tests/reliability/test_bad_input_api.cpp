@@ -306,7 +306,8 @@ TEST_CASE("bad input, CycleSolver::step: wrong sizes, NaN and Inf hold and leave
   const Vec3 tip = ws.link_pose(static_cast<int>(model.links().size()) - 1).translation();
   auto make = [&] {
     std::vector<std::unique_ptr<Fixture>> fx;
-    fx.push_back(std::make_unique<SphereFixture>(SphereSettings{.center = tip + Vec3(0.05, 0.0, 0.0), .radius = 0.2, .mode = SphereMode::inside, .offset = 0.0, .epsilon = 1e-4}));
+    fx.push_back(std::make_unique<SphereFixture>(SphereSettings{
+        .center = tip + Vec3(0.05, 0.0, 0.0), .radius = 0.2, .mode = SphereMode::inside, .epsilon = 1e-4}));
     return CycleSolver(model, std::move(fx), {});
   };
   CycleSolver dirty = make(), clean = make();
