@@ -7,6 +7,7 @@
 #include "vfix/core/types.hpp"
 #include "vfix/kinematics/kinematics.hpp"
 #include "vfix/kinematics/modified_dh.hpp"
+#include "vfix/kinematics/names.hpp"
 #include "vfix/kinematics/robot_model.hpp"
 #include "vfix/kinematics/urdf.hpp"
 #include "vfix/fixtures/constraint_block.hpp"
