@@ -1,5 +1,5 @@
 // The full control cycle (FK, Jacobians, fixture rows, solve, verification) timed per cycle,
-// in one table with ratios (issue 6). Not a test: it prints, it does not judge.
+// in one table with ratios. Not a test: it prints, it does not judge.
 //
 //   build/release/bench/vfix_bench_cycle [--cycles N] [--nonlinear-cycles N] [--seed S]
 //

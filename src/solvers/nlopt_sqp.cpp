@@ -66,6 +66,23 @@ VecX nnls(const MatX& G, const VecX& y) {
   return lam;
 }
 
+/// The status of a finished SLSQP run from NLopt's code and our own checks of x.
+QpStatus classify(nlopt_result code, bool feasible, bool verified) noexcept {
+  switch (code) {
+    case NLOPT_SUCCESS:
+    case NLOPT_STOPVAL_REACHED:
+    case NLOPT_FTOL_REACHED:
+    case NLOPT_XTOL_REACHED:
+    case NLOPT_ROUNDOFF_LIMITED:
+    case NLOPT_FAILURE:
+      return verified ? QpStatus::solved : !feasible ? QpStatus::infeasible : QpStatus::numerical_error;
+    case NLOPT_MAXEVAL_REACHED:
+    case NLOPT_MAXTIME_REACHED: return QpStatus::max_iterations;
+    case NLOPT_INVALID_ARGS: return QpStatus::invalid_input;
+    default: return QpStatus::numerical_error;  // OUT_OF_MEMORY, FORCED_STOP
+  }
+}
+
 }  // namespace
 
 struct NloptSqp::Impl {
@@ -192,6 +209,33 @@ struct NloptSqp::Impl {
   }
 
   /// Active constraints at x and least-squares multipliers (signs of ActiveSetQp).
+  /// Bounds, objective, rows, norms and stopping rules of the solve in progress.
+  void configure(nlopt_opt opt, std::vector<double>& lo, std::vector<double>& hi) {
+    const int m = pb->m, p = pb->p;
+    const NloptSettings& st = settings;
+    nlopt_set_lower_bounds(opt, lo.data());
+    nlopt_set_upper_bounds(opt, hi.data());
+    nlopt_set_min_objective(opt, &Impl::objective, this);
+    std::vector<double> row_tol(static_cast<std::size_t>(std::max(m, p)), st.constraint_tolerance);
+    if (m > 0) nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(m), &Impl::rows, this, row_tol.data());
+    if (p > 0) nlopt_add_equality_mconstraint(opt, static_cast<unsigned>(p), &Impl::equalities, this, row_tol.data());
+    norm_data.clear();
+    norm_data.reserve(norms.size());
+    for (int j = 0; j < static_cast<int>(norms.size()); ++j) norm_data.push_back({this, j});
+    for (int j = 0; j < static_cast<int>(norms.size()); ++j) {
+      void* data = &norm_data[static_cast<std::size_t>(j)];
+      if (norms[static_cast<std::size_t>(j)].sense == NormSense::equal)
+        nlopt_add_equality_constraint(opt, &Impl::norm, data, st.constraint_tolerance);
+      else
+        nlopt_add_inequality_constraint(opt, &Impl::norm, data, st.constraint_tolerance);
+    }
+    nlopt_set_maxeval(opt, st.max_evaluations);
+    if (st.max_time_s > 0.0) nlopt_set_maxtime(opt, st.max_time_s);
+    nlopt_set_xtol_rel(opt, st.xtol_rel);
+    nlopt_set_ftol_rel(opt, st.ftol_rel);
+    if (st.ftol_abs > 0.0) nlopt_set_ftol_abs(opt, st.ftol_abs);
+  }
+
   void fill_active(const VecX& x) {
     const QpProblem& p = *pb;
     const double tol = settings.feasibility_tolerance;
@@ -330,7 +374,7 @@ const QpResult& NloptSqp::solve(const QpProblem& problem, std::span<const NormCo
       res.x.setZero();
       return res;
     }
-    const int n = problem.n, m = problem.m, p = problem.p;
+    const int n = problem.n;
     s.pb = &problem;
     s.norms = norms;
     s.n = n;
@@ -348,27 +392,7 @@ const QpResult& NloptSqp::solve(const QpProblem& problem, std::span<const NormCo
 
     std::vector<double> lo(problem.lb.data(), problem.lb.data() + n);
     std::vector<double> hi(problem.ub.data(), problem.ub.data() + n);
-    nlopt_set_lower_bounds(opt, lo.data());
-    nlopt_set_upper_bounds(opt, hi.data());
-    nlopt_set_min_objective(opt, &Impl::objective, &s);
-    std::vector<double> row_tol(static_cast<std::size_t>(std::max(m, p)), st.constraint_tolerance);
-    if (m > 0) nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(m), &Impl::rows, &s, row_tol.data());
-    if (p > 0) nlopt_add_equality_mconstraint(opt, static_cast<unsigned>(p), &Impl::equalities, &s, row_tol.data());
-    s.norm_data.clear();
-    s.norm_data.reserve(norms.size());
-    for (int j = 0; j < static_cast<int>(norms.size()); ++j) s.norm_data.push_back({&s, j});
-    for (int j = 0; j < static_cast<int>(norms.size()); ++j) {
-      void* data = &s.norm_data[static_cast<std::size_t>(j)];
-      if (norms[static_cast<std::size_t>(j)].sense == NormSense::equal)
-        nlopt_add_equality_constraint(opt, &Impl::norm, data, st.constraint_tolerance);
-      else
-        nlopt_add_inequality_constraint(opt, &Impl::norm, data, st.constraint_tolerance);
-    }
-    nlopt_set_maxeval(opt, st.max_evaluations);
-    if (st.max_time_s > 0.0) nlopt_set_maxtime(opt, st.max_time_s);
-    nlopt_set_xtol_rel(opt, st.xtol_rel);
-    nlopt_set_ftol_rel(opt, st.ftol_rel);
-    if (st.ftol_abs > 0.0) nlopt_set_ftol_abs(opt, st.ftol_abs);
+    s.configure(opt, lo, hi);
 
     VecX x = x0 ? *x0 : VecX::Zero(n);
     for (int k = 0; k < n; ++k) x[k] = std::clamp(x[k], lo[static_cast<std::size_t>(k)], hi[static_cast<std::size_t>(k)]);
@@ -385,24 +409,7 @@ const QpResult& NloptSqp::solve(const QpProblem& problem, std::span<const NormCo
     // A feasible x counts as solved only when the KKT conditions check out (SLSQP may stop
     // early on XTOL, or report ROUNDOFF_LIMITED at an optimum).
     const bool verified = finite && feasible && (s.fill_active(x), s.kkt_ok());
-    switch (code) {
-      case NLOPT_SUCCESS:
-      case NLOPT_STOPVAL_REACHED:
-      case NLOPT_FTOL_REACHED:
-      case NLOPT_XTOL_REACHED:
-      case NLOPT_ROUNDOFF_LIMITED:
-      case NLOPT_FAILURE:
-        res.status = verified ? QpStatus::solved
-                     : !feasible ? QpStatus::infeasible
-                                 : QpStatus::numerical_error;
-        break;
-      case NLOPT_MAXEVAL_REACHED:
-      case NLOPT_MAXTIME_REACHED: res.status = QpStatus::max_iterations; break;
-      case NLOPT_INVALID_ARGS: res.status = QpStatus::invalid_input; break;
-      default:  // OUT_OF_MEMORY, FORCED_STOP
-        res.status = QpStatus::numerical_error;
-        break;
-    }
+    res.status = classify(code, feasible, verified);
     if (!finite && res.status != QpStatus::invalid_input) res.status = QpStatus::numerical_error;
     if (res.status == QpStatus::infeasible) {
       s.violation(x, &res.conflict, st.feasibility_tolerance);

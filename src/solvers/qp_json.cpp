@@ -179,10 +179,8 @@ json result_json(const QpResult& r) {
   return j;
 }
 
-}  // namespace
-
-QpProblem parse_qp_json(std::string_view text, std::string_view source) {
-  const Reader rd(source);
+/// The document: a JSON object with known keys only.
+json parse_document(std::string_view text, const Reader& rd) {
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());
@@ -198,26 +196,75 @@ QpProblem parse_qp_json(std::string_view text, std::string_view source) {
     for (const char* k : known) ok |= item.key() == k;
     if (!ok) rd.fail(item.key(), "unknown key (expected H, g, A, b, E, f, lb, ub)");
   }
+  return doc;
+}
 
-  // n from the first key that tells it.
+/// n from the first key that tells it.
+long variable_count(const json& doc, const Reader& rd) {
   long n = -1;
   if (doc.contains("H")) {
-    if (!doc["H"].is_array()) rd.fail("H", "expected an array of rows (arrays of numbers), got " + Reader::describe(doc["H"]));
-    n = static_cast<long>(doc["H"].size());
+    if (!doc.at("H").is_array()) rd.fail("H", "expected an array of rows (arrays of numbers), got " + Reader::describe(doc.at("H")));
+    n = static_cast<long>(doc.at("H").size());
   } else if (doc.contains("g")) {
-    if (!doc["g"].is_array()) rd.fail("g", "expected an array of numbers, got " + Reader::describe(doc["g"]));
-    n = static_cast<long>(doc["g"].size());
+    if (!doc.at("g").is_array()) rd.fail("g", "expected an array of numbers, got " + Reader::describe(doc.at("g")));
+    n = static_cast<long>(doc.at("g").size());
   } else if (doc.contains("A")) {
-    n = rd.first_row_size(doc["A"], "A");
+    n = rd.first_row_size(doc.at("A"), "A");
   } else if (doc.contains("E")) {
-    n = rd.first_row_size(doc["E"], "E");
-  } else if (doc.contains("lb") && doc["lb"].is_array()) {
-    n = static_cast<long>(doc["lb"].size());
-  } else if (doc.contains("ub") && doc["ub"].is_array()) {
-    n = static_cast<long>(doc["ub"].size());
+    n = rd.first_row_size(doc.at("E"), "E");
+  } else if (doc.contains("lb") && doc.at("lb").is_array()) {
+    n = static_cast<long>(doc.at("lb").size());
+  } else if (doc.contains("ub") && doc.at("ub").is_array()) {
+    n = static_cast<long>(doc.at("ub").size());
   }
   if (n < 1) rd.fail("", "cannot tell the number of variables: expected a non-empty \"H\" or \"g\"");
+  return n;
+}
 
+/// H, checked symmetric.
+void read_hessian(const json& doc, const Reader& rd, long n, QpProblem& pb) {
+  // Relative to 1 + max|H|: what a round trip through 17-digit JSON numbers may leave.
+  constexpr double kSymmetryTolerance = 1e-12;
+  pb.H = rd.matrix(doc["H"], "H", n, n);
+  const double scale = 1.0 + pb.H.cwiseAbs().maxCoeff();
+  for (long i = 0; i < n; ++i)
+    for (long j = i + 1; j < n; ++j)
+      if (std::abs(pb.H(i, j) - pb.H(j, i)) > kSymmetryTolerance * scale) {
+        std::ostringstream s;
+        s.precision(17);
+        s << "expected a symmetric matrix, H[" << i << "][" << j << "] = " << pb.H(i, j) << " but H["
+          << j << "][" << i << "] = " << pb.H(j, i);
+        rd.fail("H", s.str());
+      }
+}
+
+/// lb, ub (null, "-inf", "inf" allowed), checked lb ≤ ub.
+void read_bounds(const json& doc, const Reader& rd, long n, QpProblem& pb) {
+  for (const char* key : {"lb", "ub"}) {
+    if (!doc.contains(key)) continue;
+    const bool lower = key[0] == 'l';
+    const json& v = doc.at(key);
+    if (!v.is_array()) rd.fail(key, "expected an array of numbers (or null, \"-inf\", \"inf\"), got " + Reader::describe(v));
+    if (static_cast<long>(v.size()) != n)
+      rd.fail(key, "expected " + std::to_string(n) + " entries (one per variable), got " + std::to_string(v.size()));
+    for (long k = 0; k < n; ++k)
+      (lower ? pb.lb : pb.ub)[k] = rd.bound(v[static_cast<std::size_t>(k)], std::string(key) + "[" + std::to_string(k) + "]", lower);
+  }
+  for (long k = 0; k < n; ++k)
+    if (pb.lb[k] > pb.ub[k]) {
+      std::ostringstream s;
+      s.precision(17);
+      s << pb.lb[k] << " is above ub[" << k << "] = " << pb.ub[k];
+      rd.fail("lb[" + std::to_string(k) + "]", s.str());
+    }
+}
+
+}  // namespace
+
+QpProblem parse_qp_json(std::string_view text, std::string_view source) {
+  const Reader rd(source);
+  json doc = parse_document(text, rd);
+  const long n = variable_count(doc, rd);
   const auto rows_of = [&](const char* key) -> long {
     if (!doc.contains(key)) return 0;
     if (!doc[key].is_array()) rd.fail(key, "expected an array of rows (arrays of numbers), got " + Reader::describe(doc[key]));
@@ -231,19 +278,7 @@ QpProblem parse_qp_json(std::string_view text, std::string_view source) {
 
   QpProblem pb(static_cast<int>(n), static_cast<int>(m), static_cast<int>(p));
   pb.n = static_cast<int>(n);
-  if (doc.contains("H")) {
-    pb.H = rd.matrix(doc["H"], "H", n, n);
-    const double scale = 1.0 + pb.H.cwiseAbs().maxCoeff();
-    for (long i = 0; i < n; ++i)
-      for (long j = i + 1; j < n; ++j)
-        if (std::abs(pb.H(i, j) - pb.H(j, i)) > 1e-12 * scale) {
-          std::ostringstream s;
-          s.precision(17);
-          s << "expected a symmetric matrix, H[" << i << "][" << j << "] = " << pb.H(i, j) << " but H["
-            << j << "][" << i << "] = " << pb.H(j, i);
-          rd.fail("H", s.str());
-        }
-  }
+  if (doc.contains("H")) read_hessian(doc, rd, n, pb);
   if (doc.contains("g")) {
     const auto g = rd.vector(doc["g"], "g", n, " (one per variable)");
     for (long k = 0; k < n; ++k) pb.g[k] = g[static_cast<std::size_t>(k)];
@@ -260,23 +295,7 @@ QpProblem parse_qp_json(std::string_view text, std::string_view source) {
     for (long i = 0; i < p; ++i) pb.f[i] = f[static_cast<std::size_t>(i)];
     pb.p = static_cast<int>(p);
   }
-  for (const char* key : {"lb", "ub"}) {
-    if (!doc.contains(key)) continue;
-    const bool lower = key[0] == 'l';
-    const json& v = doc[key];
-    if (!v.is_array()) rd.fail(key, "expected an array of numbers (or null, \"-inf\", \"inf\"), got " + Reader::describe(v));
-    if (static_cast<long>(v.size()) != n)
-      rd.fail(key, "expected " + std::to_string(n) + " entries (one per variable), got " + std::to_string(v.size()));
-    for (long k = 0; k < n; ++k)
-      (lower ? pb.lb : pb.ub)[k] = rd.bound(v[static_cast<std::size_t>(k)], std::string(key) + "[" + std::to_string(k) + "]", lower);
-  }
-  for (long k = 0; k < n; ++k)
-    if (pb.lb[k] > pb.ub[k]) {
-      std::ostringstream s;
-      s.precision(17);
-      s << pb.lb[k] << " is above ub[" << k << "] = " << pb.ub[k];
-      rd.fail("lb[" + std::to_string(k) + "]", s.str());
-    }
+  read_bounds(doc, rd, n, pb);
   return pb;
 }
 

@@ -266,8 +266,8 @@ inline double allowance(const Geometry& g, const Fixture& f, SolveMode mode, con
     case Prim::line: form = poly(g.eps, static_cast<const LineFixture&>(f).facets()); break;
     case Prim::port_rcm: form = poly(g.eps, static_cast<const PortRcmFixture&>(f).facets()); break;
     case Prim::sphere_inside: form = poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets()); break;
-    case Prim::sphere_surface:  // linear mode: the tangent band (CycleConfig::shell_band), exact to 2nd order
-      if (!(mode == SolveMode::linear && c.shell_band))
+    case Prim::sphere_surface:  // linear form in linear mode: the tangent band (shell_band), exact to 2nd order
+      if (!(mode == SolveMode::linear && c.shell_band && f.options().form == FixtureForm::linear))
         form = poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets());
       break;
     case Prim::rcm_cone: form = poly(g.eps, static_cast<const RcmConeFixture&>(f).facets()); break;

@@ -214,6 +214,11 @@ class BasicController {
   void size_dumps(const QpProblem& like);
   void capture_failure(const CycleResult& r, const OperatorInput& input, double t) noexcept;
   void finish(std::chrono::steady_clock::time_point t0, double start_nominal) noexcept;
+  // The parts of cycle(), in order: read the driver (true: the sample was invalid), solve
+  // (true: a checked motion command is in cmd_), write the command.
+  bool read_state(double t) noexcept;
+  bool solve_command(const OperatorInput& input, double t, bool invalid_sample) noexcept;
+  void write_command(double t, bool motion) noexcept;
 
   HardwareDriver& driver_;
   Clock& clock_;

@@ -5,7 +5,7 @@
 ///           s.t.  hard fixtures (linear rows, norms, or cutting planes),
 ///                 q_min ≤ q + Δq ≤ q_max,  |Δq_k| ≤ q̇_max,k · dt,  ‖Δq‖ ≤ step_norm_max
 /// then an independent verification of the step by forward kinematics.
-/// CONTRACT between the problem layer and the control layer (issue 4 / issue 5).
+/// The contract between the problem layer and the control layer.
 ///
 /// The forms of the fixtures per mode, lazy facet rows and cutting planes, the recovery of a
 /// fixture violated at q (never worse, as fast as the limits allow), conflicts (the fixtures

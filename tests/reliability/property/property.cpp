@@ -20,6 +20,7 @@
 
 #include "vfix/fixtures/fixtures.hpp"
 #include "vfix/kinematics/urdf.hpp"
+#include "vfix/problem/allowance.hpp"
 #include "vfix/solvers/qp_json.hpp"
 
 namespace vfix::reliability {
@@ -672,9 +673,15 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
     const double before = fx.residual(before_);
     const int count = fx.block_count();
     fx.linearize(before_, std::span<ConstraintBlock>(blocks_.data(), static_cast<std::size_t>(count)));
+    // The allowance is derived here on purpose independently of the cycle's rule
+    // (vfix/problem/allowance.hpp, applied per cycle to the cycle's own plan): from the blocks
+    // at the start of the cycle only, and looser than the rule (a faceted ball is also given
+    // the cutting planes' allowance, as it may start outside its polytope), so that a defect
+    // in the rule or in the plan cannot hide itself. Shared: the solver's own tolerance and
+    // the verification's slack on top.
     double allowance = 0.0;
-    // Nonlinear mode: SLSQP's feasibility test on the norms, 1e-10 per block (every shape).
-    const double sqp_slack = cfg.mode == SolveMode::nonlinear ? 1e-10 : 0.0;
+    // Nonlinear mode: SLSQP's feasibility test on the norms, per block (every shape).
+    const double sqp_slack = solver_slack(cfg.mode);
     for (int b = 0; b < count; ++b) {
       const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
       allowance = std::max(allowance, sqp_slack);
@@ -696,7 +703,7 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
       // A ball that starts outside its polytope is brought back by cutting planes.
       if (linear_mode && blk.facets) allowance = std::max(allowance, cuts);
     }
-    const double bound = std::max(allowance, before) + cfg.verify_tolerance + cfg.second_order_tolerance;
+    const double bound = acceptance_threshold(std::max(allowance, before), cfg);
     const double margin = after - bound;
     ++stats.hard_checks;
     const std::string what = "fixture " + std::to_string(f) + " ('" + fx.label() + "', " + std::string(fx.type_name()) + ")";

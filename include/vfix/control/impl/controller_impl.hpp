@@ -210,27 +210,7 @@ const CycleTelemetry& BasicController<Cycle>::cycle(const OperatorInput& input,
   tel_.result = nullptr;
 
   // 1. Read, in every mode in which the driver answers.
-  bool invalid_sample = false;
-  const LifecycleState ds = driver_.state();
-  if (ds == LifecycleState::active || ds == LifecycleState::inactive) {
-    const DriverReturn rr = driver_.read(t, state_);
-    tel_.read_return = rr;
-    if (rr != DriverReturn::ok) {
-      ++counters_.read_errors;
-      if (mode_ == Mode::running) mode_ = rr == DriverReturn::error ? Mode::faulted : Mode::inactive;
-    } else if (state_.position.size() != dof_ || !detail::all_finite(state_.position) ||
-               std::isnan(state_.timestamp)) {
-      invalid_sample = true;
-    } else if (state_.timestamp > last_stamp_) {
-      last_stamp_ = state_.timestamp;
-      last_fresh_time_ = t;
-      measured_ = state_.position;
-      have_measured_ = true;
-      tel_.fresh_state = true;
-    }
-  } else if (mode_ == Mode::running) {
-    mode_ = Mode::inactive;  // someone deactivated the driver behind our back
-  }
+  const bool invalid_sample = read_state(t);
 
   // 2. Latched: no command at all.
   if (mode_ != Mode::running) {
@@ -254,6 +234,50 @@ const CycleTelemetry& BasicController<Cycle>::cycle(const OperatorInput& input,
   }
 
   // 4. Solve and check, or hold.
+  const bool motion = solve_command(input, t, invalid_sample);
+  if (!motion) {
+    // The check is repeated on the hold set-point: it fails only if there is none.
+    if (!hold_setpoint(measured_, cmd_.position) || !command_is_safe(cmd_.position, measured_)) {
+      ++counters_.silent;
+      finish(t0, start_nominal);
+      return tel_;
+    }
+  }
+
+  // 5. Write.
+  write_command(t, motion);
+  finish(t0, start_nominal);
+  return tel_;
+}
+
+template <CycleLike Cycle>
+bool BasicController<Cycle>::read_state(double t) noexcept {
+  bool invalid_sample = false;
+  const LifecycleState ds = driver_.state();
+  if (ds == LifecycleState::active || ds == LifecycleState::inactive) {
+    const DriverReturn rr = driver_.read(t, state_);
+    tel_.read_return = rr;
+    if (rr != DriverReturn::ok) {
+      ++counters_.read_errors;
+      if (mode_ == Mode::running) mode_ = rr == DriverReturn::error ? Mode::faulted : Mode::inactive;
+    } else if (state_.position.size() != dof_ || !detail::all_finite(state_.position) ||
+               std::isnan(state_.timestamp)) {
+      invalid_sample = true;
+    } else if (state_.timestamp > last_stamp_) {
+      last_stamp_ = state_.timestamp;
+      last_fresh_time_ = t;
+      measured_ = state_.position;
+      have_measured_ = true;
+      tel_.fresh_state = true;
+    }
+  } else if (mode_ == Mode::running) {
+    mode_ = Mode::inactive;  // someone deactivated the driver behind our back
+  }
+  return invalid_sample;
+}
+
+template <CycleLike Cycle>
+bool BasicController<Cycle>::solve_command(const OperatorInput& input, double t, bool invalid_sample) noexcept {
   bool motion = false;
   if (tel_.stale_state || tel_.stale_input) {
     tel_.status = ControlStatus::hold;
@@ -281,16 +305,11 @@ const CycleTelemetry& BasicController<Cycle>::cycle(const OperatorInput& input,
       capture_failure(r, input, t);
     }
   }
-  if (!motion) {
-    // The check is repeated on the hold set-point: it fails only if there is none.
-    if (!hold_setpoint(measured_, cmd_.position) || !command_is_safe(cmd_.position, measured_)) {
-      ++counters_.silent;
-      finish(t0, start_nominal);
-      return tel_;
-    }
-  }
+  return motion;
+}
 
-  // 5. Write.
+template <CycleLike Cycle>
+void BasicController<Cycle>::write_command(double t, bool motion) noexcept {
   cmd_.timestamp = t;
   const DriverReturn wr = driver_.write(cmd_);
   tel_.write_return = wr;
@@ -306,8 +325,6 @@ const CycleTelemetry& BasicController<Cycle>::cycle(const OperatorInput& input,
     mode_ = wr == DriverReturn::error ? Mode::faulted : Mode::inactive;
     tel_.status = wr == DriverReturn::error ? ControlStatus::fault : ControlStatus::inactive;
   }
-  finish(t0, start_nominal);
-  return tel_;
 }
 
 template <CycleLike Cycle>

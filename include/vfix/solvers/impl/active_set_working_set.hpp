@@ -1,0 +1,272 @@
+#pragma once
+// ActiveSetQp, the working set: constraint normals, adding and dropping active constraints
+// (the QR update of J and R), equalities, warm-start sets, infeasibility certificates.
+// Part of vfix/solvers/active_set_qp.hpp (header-only): include that.
+#include "vfix/solvers/active_set_qp.hpp"
+
+namespace vfix {
+
+inline std::uint8_t& ActiveSetQp::flag(const ActiveConstraint& ac) noexcept {
+  const auto i = static_cast<std::size_t>(ac.index);
+  switch (ac.kind) {
+    case ConstraintKind::inequality: return flag_ineq_[i];
+    case ConstraintKind::equality: return flag_eq_[i];
+    case ConstraintKind::lower_bound: return flag_lb_[i];
+    case ConstraintKind::upper_bound: return flag_ub_[i];
+  }
+  return flag_ineq_[i];
+}
+
+inline bool ActiveSetQp::valid_entry(const QpProblem& pb, const ActiveConstraint& ac) const noexcept {
+  if (ac.index < 0) return false;
+  switch (ac.kind) {
+    case ConstraintKind::inequality:
+      return ac.index < pb.m;  // NaN/Inf in the row: caught by the first pass of iterate()
+    case ConstraintKind::equality: return ac.index < pb.p;
+    case ConstraintKind::lower_bound: return ac.index < pb.n && std::isfinite(pb.lb[ac.index]);
+    case ConstraintKind::upper_bound: return ac.index < pb.n && std::isfinite(pb.ub[ac.index]);
+  }
+  return false;
+}
+
+inline double ActiveSetQp::load_normal(const QpProblem& pb, const ActiveConstraint& ac) noexcept {
+  const int n = n_;
+  unit_var_ = -1;
+  switch (ac.kind) {
+    case ConstraintKind::inequality:
+      c_.head(n) = -pb.A.row(ac.index).head(n).transpose();
+      return -pb.b[ac.index];
+    case ConstraintKind::equality:
+      c_.head(n) = pb.E.row(ac.index).head(n).transpose();
+      return pb.f[ac.index];
+    case ConstraintKind::lower_bound:
+      c_.head(n).setZero();
+      c_[ac.index] = 1.0;
+      unit_var_ = ac.index;
+      unit_sign_ = 1.0;
+      return pb.lb[ac.index];
+    case ConstraintKind::upper_bound:
+      c_.head(n).setZero();
+      c_[ac.index] = -1.0;
+      unit_var_ = ac.index;
+      unit_sign_ = -1.0;
+      return -pb.ub[ac.index];
+  }
+  return 0.0;
+}
+
+inline void ActiveSetQp::compute_d() noexcept {
+  const int n = n_;
+  if (unit_var_ >= 0)  // a bound: c = ±e_k, so Jᵀc is a row of J
+    d_.head(n) = unit_sign_ * J_.row(unit_var_).head(n).transpose();
+  else {  // d_j = J.col(j)·c: contiguous dot products (Eigen's gemv costs more at n ≈ 7)
+    const double* c = c_.data();
+    const Eigen::Index ld = J_.outerStride();
+    for (int j = 0; j < n; ++j) {
+      const double* jj = J_.data() + j * ld;
+      double v = 0.0;
+      for (int k = 0; k < n; ++k) v += jj[k] * c[k];
+      d_[j] = v;
+    }
+  }
+}
+
+inline void ActiveSetQp::compute_step() noexcept {
+  const int n = n_, q = q_;
+  compute_d();
+  if (q < n)
+    z_.head(n).noalias() = J_.block(0, q, n, n - q) * d_.segment(q, n - q);
+  else
+    z_.head(n).setZero();
+  if (q > 0) {
+    r_.head(q) = d_.head(q);
+    R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
+  }
+}
+
+inline void ActiveSetQp::add_to_factorization() noexcept {
+  const int n = n_, q = q_;
+  for (int j = n - 1; j > q; --j) {
+    const double a = d_[j - 1], b = d_[j];
+    if (b == 0.0) continue;
+    const double h = std::sqrt(a * a + b * b);  // |a|, |b| ≪ 1e150 here; hypot is 10× slower
+    const double cs = a / h, sn = b / h;
+    d_[j - 1] = h;
+    d_[j] = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double t1 = J_(k, j - 1), t2 = J_(k, j);
+      J_(k, j - 1) = cs * t1 + sn * t2;
+      J_(k, j) = -sn * t1 + cs * t2;
+    }
+  }
+  R_.col(q).head(q + 1) = d_.head(q + 1);
+  q_ = q + 1;
+}
+
+inline void ActiveSetQp::drop(int l) noexcept {
+  const int n = n_, q = q_;
+  flag(act_[static_cast<std::size_t>(l)]) = 0;
+  for (int k = l; k < q - 1; ++k) {
+    act_[static_cast<std::size_t>(k)] = act_[static_cast<std::size_t>(k + 1)];
+    u_[k] = u_[k + 1];
+    R_.col(k).head(k + 2) = R_.col(k + 1).head(k + 2);
+  }
+  const int qn = q - 1;
+  q_ = qn;
+  // Columns l..qn−1 now have one subdiagonal entry each; rotate rows (j, j+1) away.
+  for (int j = l; j < qn; ++j) {
+    const double a = R_(j, j), b = R_(j + 1, j);
+    if (b == 0.0) continue;
+    const double h = std::sqrt(a * a + b * b);  // |a|, |b| ≪ 1e150 here; hypot is 10× slower
+    const double cs = a / h, sn = b / h;
+    R_(j, j) = h;
+    R_(j + 1, j) = 0.0;
+    for (int k = j + 1; k < qn; ++k) {
+      const double t1 = R_(j, k), t2 = R_(j + 1, k);
+      R_(j, k) = cs * t1 + sn * t2;
+      R_(j + 1, k) = -sn * t1 + cs * t2;
+    }
+    for (int k = 0; k < n; ++k) {
+      const double t1 = J_(k, j), t2 = J_(k, j + 1);
+      J_(k, j) = cs * t1 + sn * t2;
+      J_(k, j + 1) = -sn * t1 + cs * t2;
+    }
+  }
+}
+
+inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstraint& p,
+                                         double orientation) noexcept {
+  // ≥ form: c_p·orientation = Σ r_j c_j with r_j ≤ 0 for inequalities. Farkas weights
+  // y_p = 1, y_j = −r_j (≥ 0); converted to the "row·x ≤ rhs" form of the result: the same
+  // weights for inequalities and bounds (their ≤ rows are −c), negated for equalities
+  // (whose ≤ row is +c) — and for the added constraint if it was an equality with
+  // orientation −1, the two signs cancel.
+  (void)pb;
+  result_.conflict.clear();
+  double scale = 1.0;
+  for (int j = 0; j < q_; ++j) scale = std::max(scale, std::abs(r_[j]));
+  const double tiny = 1e-14 * scale;
+  const bool p_eq = p.kind == ConstraintKind::equality;
+  int k = 0;
+  result_.conflict.push_back(p);
+  result_.conflict_weights[k++] = p_eq ? -orientation : 1.0;
+  for (int j = 0; j < q_; ++j) {
+    if (std::abs(r_[j]) <= tiny) continue;
+    const ActiveConstraint& a = act_[static_cast<std::size_t>(j)];
+    const double y = -r_[j] * orientation;
+    result_.conflict.push_back(a);
+    result_.conflict_weights[k++] = a.kind == ConstraintKind::equality ? -y : y;
+  }
+}
+
+inline bool ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveConstraint& p,
+                                               double rhs, double orientation) noexcept {
+  // With y_p = 1, y_j = −σr_j: summing the rows gives eᵀx ≥ G, e = σc_p − Σσr_j c_j (≈ 0),
+  // G = σd_p − Σσr_j d_j. The combination proves infeasibility when G exceeds both its own
+  // round-off and what e can make up within the region of the iterates (‖x‖∞ ≤ X).
+  const int n = n_;
+  const double eps = std::numeric_limits<double>::epsilon();
+  w_.head(n) = orientation * c_.head(n);  // e, accumulated in w_ (scratch)
+  double G = orientation * rhs, level = std::abs(rhs);
+  for (int j = 0; j < q_; ++j) {
+    if (r_[j] == 0.0) continue;
+    const double dj = load_normal(pb, act_[static_cast<std::size_t>(j)]);
+    const double rj = orientation * r_[j];
+    w_.head(n) -= rj * c_.head(n);
+    G -= rj * dj;
+    level += std::abs(rj) * std::abs(dj);
+  }
+  load_normal(pb, p);  // restore c_ = c_p
+  const double X = std::max(1.0, x_.head(n).cwiseAbs().maxCoeff());
+  return G > 100.0 * eps * level && G > w_.head(n).cwiseAbs().sum() * X;
+}
+
+inline ActiveSetQp::Outcome ActiveSetQp::add_equalities(const QpProblem& pb) noexcept {
+  const int n = n_;
+  const double tol = settings_.feasibility_tolerance;
+  const double dep2 = settings_.dependence_tolerance * settings_.dependence_tolerance;
+  for (int j = 0; j < pb.p; ++j) {
+    const ActiveConstraint ac{ConstraintKind::equality, j};
+    const double rhs = load_normal(pb, ac);
+    compute_step();
+    const double zz = d_.segment(q_, n - q_).squaredNorm();
+    const double dd = d_.head(n).squaredNorm();
+    const double s = c_.head(n).dot(x_.head(n)) - rhs;
+    if (zz <= dep2 * dd || q_ >= n) {
+      // Orient the equality as the violated inequality σcᵀx ≥ σd, σ = sign(−s).
+      const double orientation = s < 0.0 ? 1.0 : -1.0;
+      if (std::abs(s) > tol && certified_infeasible(pb, ac, rhs, orientation)) {
+        record_conflict(pb, ac, orientation);
+        return Outcome::infeasible;
+      }
+      flag(ac) = 2;  // redundant (consistent within round-off); checked again at the end
+      skipped_[static_cast<std::size_t>(nskipped_++)] = ac;
+      continue;
+    }
+    const double t = -s / zz;
+    x_.head(n) += t * z_.head(n);
+    for (int k = 0; k < q_; ++k) u_[k] -= t * r_[k];
+    act_[static_cast<std::size_t>(q_)] = ac;
+    u_[q_] = t;
+    flag(ac) = 1;
+    add_to_factorization();
+    ++iterations_;
+  }
+  return Outcome::solved;
+}
+
+inline void ActiveSetQp::solve_on_manifold(const QpProblem& pb) noexcept {
+  // Rᵀw = −s(x0), u = R⁻¹w, x = x0 + J₁w.
+  const int n = n_, q = q_;
+  for (int k = 0; k < q; ++k) {
+    const double rhs = load_normal(pb, act_[static_cast<std::size_t>(k)]);
+    w_[k] = rhs - c_.head(n).dot(x0_.head(n));
+  }
+  x_.head(n) = x0_.head(n);
+  if (q == 0) return;
+  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().transpose().solveInPlace(w_.head(q));
+  x_.head(n).noalias() += J_.leftCols(q).topRows(n) * w_.head(q);
+  u_.head(q) = w_.head(q);
+  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
+}
+
+inline ActiveSetQp::Outcome ActiveSetQp::add_working_set(const QpProblem& pb,
+                                                         std::span<const ActiveConstraint> ws) noexcept {
+  const int n = n_;
+  const double dep2 = settings_.dependence_tolerance * settings_.dependence_tolerance;
+  bool added = false;
+  for (const ActiveConstraint& ac : ws) {
+    if (q_ >= n) break;
+    if (ac.kind == ConstraintKind::equality || !valid_entry(pb, ac) || flag(ac)) continue;
+    load_normal(pb, ac);
+    compute_d();
+    const double zz = d_.segment(q_, n - q_).squaredNorm();
+    const double dd = d_.head(n).squaredNorm();
+    if (zz <= dep2 * dd) continue;
+    act_[static_cast<std::size_t>(q_)] = ac;
+    flag(ac) = 1;
+    add_to_factorization();
+    added = true;
+  }
+  if (!added) return Outcome::solved;
+  // x on the manifold, then drop inequalities with negative multipliers (most negative
+  // first) until the point is dual feasible, as the dual method requires.
+  for (;;) {
+    solve_on_manifold(pb);
+    int worst = -1;
+    double most = 0.0;
+    for (int k = 0; k < q_; ++k) {
+      if (act_[static_cast<std::size_t>(k)].kind == ConstraintKind::equality) continue;
+      if (u_[k] < most) {
+        most = u_[k];
+        worst = k;
+      }
+    }
+    if (worst < 0) break;
+    drop(worst);
+    ++iterations_;
+  }
+  return Outcome::solved;
+}
+
+}  // namespace vfix

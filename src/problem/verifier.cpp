@@ -1,0 +1,217 @@
+// The independent verification of the step by forward kinematics, the second-order
+// corrections and the halvings (docs/cycle.md, "Verification").
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "stages.hpp"
+
+namespace vfix::detail {
+
+namespace {
+
+/// Increment-limit slack of the check, relative to the increment (rounding of the bounds).
+constexpr double kIncrementSlack = 1e-9;
+/// Absolute floor of the limit checks' slack.
+constexpr double kAbsoluteSlack = 1e-15;
+/// Position-limit slack relative to |q| (rounding of q + Δq).
+constexpr double kPositionSlack = 1e-12;
+/// Tightening passes: blocks beyond their radius, then any with an error near their bound,
+/// then near-active blocks by the fixture's excess.
+constexpr int kTightenPasses = 3;
+
+}  // namespace
+
+Verifier::Verifier(int dof, int most_blocks_per_fixture, StepNormBound& step_norm)
+    : step_norm_(&step_norm),
+      after_(static_cast<std::size_t>(most_blocks_per_fixture), ConstraintBlock(dof)),
+      q_next_(VecX::Zero(dof)),
+      dq_full_(VecX::Zero(dof)) {}
+
+bool Verifier::check_limits(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept {
+  // Increment limits, and position limits (or not worse when already outside).
+  const CycleConfig& cfg = w.config;
+  VecX& dq = w.dq;
+  for (int k = 0; k < w.n; ++k) {
+    const double step = w.model.velocity_limits()[k] * cfg.velocity_scale * cfg.dt;
+    // The solvers meet bounds to an absolute tolerance (1e-10), which is more than a whole
+    // increment of a very slow joint: the increment limit is a promise to the hardware, so
+    // the step is put exactly on it (a change within that tolerance; the fixtures are
+    // checked below on the clamped step). Far beyond it, the check fails instead.
+    if (std::abs(dq[k]) > step && std::abs(dq[k]) <= step + cfg.qp_feasibility_tolerance)
+      dq[k] = std::copysign(step, dq[k]);
+    const double slack = kIncrementSlack * step + kAbsoluteSlack;
+    if (std::abs(dq[k]) > step + slack) return false;
+    const double qn = q[k] + dq[k];
+    const double lo = w.model.lower_limits()[k], hi = w.model.upper_limits()[k];
+    const double pos_slack = kPositionSlack * std::max(1.0, std::abs(qn)) + slack;
+    if ((qn < lo - pos_slack && qn < q[k] - pos_slack) || (qn > hi + pos_slack && qn > q[k] + pos_slack)) return false;
+  }
+  return true;
+}
+
+Verifier::Verdict Verifier::check(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept {
+  CycleResult& res = w.result;
+  if (!w.dq.allFinite()) return {CycleStatus::solver_failure, 0.0};
+  if (!check_limits(w, q)) {
+    res.failed_fixture = kJointLimits;
+    return {CycleStatus::verification_failed, 0.0};
+  }
+  if (w.step_norm > 0.0 && w.dq.norm() > w.step_norm * (1.0 + w.config.exact_tolerance) + kAbsoluteSlack) {
+    res.failed_fixture = kStepNormBound;
+    return {CycleStatus::verification_failed, 0.0};
+  }
+  q_next_ = q + w.dq;
+  w.probe.probe(q_next_, res.after);
+  // Hard fixtures: within the acceptance threshold of the form in use, or — for a fixture
+  // that was violated beyond it — not worse than before.
+  for (std::size_t f = 0; f < w.fixtures.size(); ++f) {
+    const double t = w.fixtures[f]->residual(res.after);
+    res.residuals[f] = t;
+    if (w.fixtures[f]->options().role != FixtureRole::hard) continue;
+    const double threshold = acceptance_threshold(w.blocks.fixture_allowance(static_cast<int>(f)), w.config);
+    const double limit = std::max(threshold, res.residuals_before[f]);
+    if (!std::isfinite(t) || t > limit) {
+      res.failed_fixture = static_cast<int>(f);
+      return {CycleStatus::verification_failed, std::isfinite(t) ? t - limit : kInf};
+    }
+  }
+  return {CycleStatus::ok, 0.0};
+}
+
+bool Verifier::tighten(CycleWorkspace& w, int f, double by) noexcept {
+  // The step's linear prediction v = a + BΔq met the bounds, the true residual does not: the
+  // second-order terms. Measure them per block — the fixture linearized again at the state
+  // after the step gives the true task vector, whose norm (basis-independent) or value is
+  // compared with the prediction's — and move each block's bound inside the prediction by
+  // that error plus half the verification slack, so that the re-solve lands inside. If no
+  // block shows such an error (the excess has another cause), every near-active block is
+  // tightened by twice the fixture's excess instead.
+  if (!(by < kInf)) return false;
+  const int b0 = w.blocks.first_block(f), count = w.blocks.first_block(f + 1) - b0;
+  if (count <= 0) return false;
+  w.fixtures[static_cast<std::size_t>(f)]->linearize(
+      w.result.after, std::span<ConstraintBlock>(after_.data(), static_cast<std::size_t>(count)));
+  bool any = false;
+  for (int pass = 0; pass < kTightenPasses && !any; ++pass)
+    for (int i = 0; i < count; ++i) any = tighten_block(w, b0 + i, after_[static_cast<std::size_t>(i)], pass, by) || any;
+  return any;
+}
+
+bool Verifier::tighten_block(CycleWorkspace& w, int b, const ConstraintBlock& after, int pass, double by) noexcept {
+  BlockPlan& p = w.blocks.plan_of(b);
+  if (!p.hard || p.form == BlockForm::none) return false;
+  const ConstraintBlock& blk = w.blocks.block(b);
+  const double margin = 0.5 * (w.config.verify_tolerance + w.config.second_order_tolerance);
+  const int k = blk.dim;
+  const Vec3 v = w.blocks.value(b, w.dq);
+  const double t_norm = norm_k(after.a, k), p_norm = norm_k(v, k);
+  bool any = false;
+  // Inner side of a shell: true radius below the prediction.
+  if (blk.shape == BlockShape::shell && p.inner_eff > 0.0) {
+    const double pred_in = w.modes->inner_side_is_norm() ? p_norm : p.u.dot(v);
+    const double e_in = pass < 2 ? pred_in - t_norm : 2.0 * by;
+    if (e_in > 0.0 && (pass > 0 || t_norm < std::max(blk.inner, 0.0))) {
+      const double in_new = std::max(p.inner_eff, pred_in) + e_in + margin;
+      if (in_new < p.r_eff) {
+        p.inner_eff = in_new;
+        any = true;
+      }
+    }
+  }
+  // Outer side (ball, shell), or the scalar bound.
+  double pred, truth;
+  if (blk.shape == BlockShape::halfspace) {
+    pred = v[0];
+    truth = after.a[0];
+  } else if (blk.shape == BlockShape::slab) {
+    pred = std::abs(v[0]);
+    truth = std::abs(after.a[0]);
+  } else if (p.form == BlockForm::band) {
+    // The band bounds ûᵀv, blind to the radial growth d²/2R of a tangential step d: if
+    // that is what failed, this block falls back to its exact form (cutting planes).
+    if (pass == 0 && t_norm <= blk.radius) return any;
+    const double e2 = std::max(0.0, t_norm - p_norm);
+    p.form = BlockForm::cuts;
+    p.r_eff = std::max(p.r_eff - e2 - margin, p.inner_eff > 0.0 ? p.inner_eff : 0.0);
+    p.r_rows = p.r_eff;
+    return true;
+  } else {
+    pred = p_norm;
+    truth = t_norm;
+  }
+  const double e = pass < 2 ? truth - pred : 2.0 * by;
+  if (!(e > 0.0)) return any;
+  double bound = p.r_eff, pred_rows = pred;
+  if (p.form == BlockForm::facets) {
+    bound = p.r_rows;
+    pred_rows = -kInf;
+    const auto& N = blk.facets->directions;
+    for (int j = 0; j < N.cols(); ++j) {
+      double d = 0.0;
+      for (int r = 0; r < k; ++r) d += N(r, j) * v[r];
+      pred_rows = std::max(pred_rows, d);
+    }
+  }
+  // pass 0: only blocks whose true value is beyond their radius; pass 1: any with an
+  // error that are near their bound; pass 2: near-active blocks by the excess.
+  if (pass == 0 && truth <= blk.radius) return any;
+  if (pass > 0 && pred_rows < bound - e - margin) return any;
+  const double b_new = std::min(bound, pred_rows) - e - margin;
+  if (blk.shape != BlockShape::halfspace && b_new <= 0.0) return any;
+  if (p.form == BlockForm::facets) p.r_eff = p.r_rows > 0.0 ? p.r_eff * (b_new / p.r_rows) : b_new;
+  else p.r_eff = b_new;
+  p.r_rows = b_new;
+  return true;
+}
+
+CycleStatus Verifier::correct(CycleWorkspace& w, const Eigen::Ref<const VecX>& q, Verdict& verdict) noexcept {
+  CycleResult& res = w.result;
+  for (int c = 0; verdict.status == CycleStatus::verification_failed && res.failed_fixture >= 0 &&
+                  c < w.config.verify_corrections;
+       ++c) {
+    if (!tighten(w, res.failed_fixture, verdict.excess)) break;
+    ++res.corrections;
+    dq_full_ = w.dq;  // the step that failed: shortened below if the correction fails
+    const int failed = res.failed_fixture;
+    CycleStatus st = w.modes->resolve(w);
+    if (st == CycleStatus::ok) st = step_norm_->enforce(w);
+    res.solve_time_s = w.log.seconds();
+    if (st != CycleStatus::ok) {
+      // The tightened problem has no solution (the excess ate the room left by the other
+      // fixtures): not a conflict of the stack, so go back to the failed step and shorten it.
+      w.dq = dq_full_;
+      res.failed_fixture = failed;
+      res.conflicting.clear();
+      verdict.status = CycleStatus::verification_failed;
+      break;
+    }
+    verdict = check(w, q);
+  }
+  return verdict.status;
+}
+
+CycleStatus Verifier::halve(CycleWorkspace& w, const Eigen::Ref<const VecX>& q, CycleStatus status) noexcept {
+  // Shorter steps along the same direction (see CycleConfig::verify_halvings); each one is
+  // verified in full, so a pass is as safe as the full step's would have been.
+  CycleResult& res = w.result;
+  if (status != CycleStatus::verification_failed || res.failed_fixture < 0 || w.config.verify_halvings <= 0)
+    return status;
+  dq_full_ = w.dq;
+  double alpha = 1.0;
+  while (status == CycleStatus::verification_failed && res.failed_fixture >= 0 &&
+         res.halvings < w.config.verify_halvings) {
+    alpha *= 0.5;
+    ++res.halvings;
+    w.dq = alpha * dq_full_;
+    status = check(w, q).status;
+  }
+  return status;
+}
+
+CycleStatus Verifier::run(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept {
+  Verdict verdict = check(w, q);
+  return halve(w, q, correct(w, q, verdict));
+}
+
+}  // namespace vfix::detail
