@@ -122,7 +122,7 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
   const double rate = blk.recovery_step > 0.0 ? blk.recovery_step : kInf;
   const double na = norm_k(blk.a, blk.dim);
   p.metric0 = na;
-  const bool facets = config.mode == SolveMode::linear && blk.facets != nullptr;
+  const bool facets = polyhedral(blk, config);
   const double cos_t = facets ? std::cos(blk.facets->coverage_angle) : 1.0;
   const double r_rows = (facets && blk.conservative) ? r * cos_t : r;
   p.r_target = r_rows;  // the polytope {Nv ≤ r_rows} contains the ball of radius r_rows

@@ -97,7 +97,7 @@ struct CycleSolver::Impl {
   std::vector<std::unique_ptr<Fixture>> fixtures;
   CycleConfig cfg;
   ToolProbe probe;
-  detail::CycleWorkspace w;
+  detail::CycleWorkspace cycle;
   detail::StepNormBound step_norm;
   detail::Verifier verifier;
 
@@ -106,9 +106,9 @@ struct CycleSolver::Impl {
         fixtures(std::move(f)),
         cfg(checked(c)),
         probe(model, cfg),
-        w(model, fixtures, cfg, probe, setup_state(model, probe)),
-        step_norm(w.n),
-        verifier(w.n, most_blocks_per_fixture(w.blocks, fixtures.size()), step_norm) {}
+        cycle(model, fixtures, cfg, probe, setup_state(model, probe)),
+        step_norm(cycle.n),
+        verifier(cycle.n, most_blocks_per_fixture(cycle.blocks, fixtures.size()), step_norm) {}
 
   const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& in) noexcept;
   void begin_cycle() noexcept;
@@ -117,7 +117,7 @@ struct CycleSolver::Impl {
 };
 
 void CycleSolver::Impl::begin_cycle() noexcept {
-  CycleResult& res = w.result;
+  CycleResult& res = cycle.result;
   res.conflicting.clear();
   res.qp_iterations = 0;
   res.rounds = 0;
@@ -128,11 +128,11 @@ void CycleSolver::Impl::begin_cycle() noexcept {
   res.recovering = false;
   res.failed_fixture = kJointLimits;
   res.qp_status = QpStatus::not_run;
-  w.log.begin(res);
+  cycle.log.begin(res);
 }
 
 const CycleResult& CycleSolver::Impl::reject_input() noexcept {
-  CycleResult& res = w.result;
+  CycleResult& res = cycle.result;
   res.status = CycleStatus::invalid_input;
   res.dq.setZero();
   for (std::size_t f = 0; f < fixtures.size(); ++f) {
@@ -144,7 +144,7 @@ const CycleResult& CycleSolver::Impl::reject_input() noexcept {
 }
 
 const CycleResult& CycleSolver::Impl::hold(CycleStatus s) noexcept {
-  CycleResult& res = w.result;
+  CycleResult& res = cycle.result;
   res.status = s;
   res.dq.setZero();
   res.after = res.before;  // same size: no allocation
@@ -153,42 +153,42 @@ const CycleResult& CycleSolver::Impl::hold(CycleStatus s) noexcept {
 }
 
 const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, const OperatorInput& in) noexcept {
-  CycleResult& res = w.result;
+  CycleResult& res = cycle.result;
   begin_cycle();
-  if (q.size() != w.n || !q.allFinite() || !in.linear.allFinite() || !in.angular.allFinite()) return reject_input();
+  if (q.size() != cycle.n || !q.allFinite() || !in.linear.allFinite() || !in.angular.allFinite()) return reject_input();
   // Sense: the tool at q, the fixtures' residuals and blocks there.
   probe.probe(q, res.before);
   for (std::size_t f = 0; f < fixtures.size(); ++f) res.residuals_before[f] = fixtures[f]->residual(res.before);
-  if (!w.blocks.linearize(res.before)) {
+  if (!cycle.blocks.linearize(res.before)) {
     res.solve_time_s = 0.0;
     return hold(CycleStatus::invalid_input);
   }
   // Assemble the objective and the bounds of Eq. (1); plan each hard block's form and radii.
-  const bool joints_outside = detail::build_bounds(model, cfg, q, false, w.bounds, w.objective);
-  detail::build_objective(res.before, in, cfg, fixtures, w.blocks, w.bounds, w.objective);
+  const bool joints_outside = detail::build_bounds(model, cfg, q, false, cycle.bounds, cycle.objective);
+  detail::build_objective(res.before, in, cfg, fixtures, cycle.blocks, cycle.bounds, cycle.objective);
   // A block outside by less than the verification's slack keeps its form (see plan()).
   const double planning_slack = cfg.verify_tolerance + cfg.second_order_tolerance;
-  detail::PlanVerdict plan = w.blocks.plan(cfg, planning_slack, false);
+  detail::PlanVerdict plan = cycle.blocks.plan(cfg, planning_slack, false);
   // Solve in the cycle's mode (cut loop, recovery stages).
-  CycleStatus st = w.modes->solve(w, plan);
+  CycleStatus st = cycle.modes->solve(cycle, plan);
   if (st == CycleStatus::infeasible && joints_outside) {
     // A joint outside its limits cannot be brought back at full rate with the hard
     // fixtures kept: keep it from going further out instead, and try again.
     res.conflicting.clear();
-    detail::build_bounds(model, cfg, q, true, w.bounds, w.objective);
-    plan = w.blocks.plan(cfg, planning_slack, false);
-    st = w.modes->solve(w, plan);
+    detail::build_bounds(model, cfg, q, true, cycle.bounds, cycle.objective);
+    plan = cycle.blocks.plan(cfg, planning_slack, false);
+    st = cycle.modes->solve(cycle, plan);
   }
   // Bound ‖Δq‖, then verify the step by FK (corrections, halvings).
-  if (st == CycleStatus::ok) st = step_norm.enforce(w);
-  res.solve_time_s = w.log.seconds();
+  if (st == CycleStatus::ok) st = step_norm.enforce(cycle);
+  res.solve_time_s = cycle.log.seconds();
   if (st != CycleStatus::ok) return hold(st);
-  st = verifier.run(w, q);
+  st = verifier.run(cycle, q);
   if (st != CycleStatus::ok) return hold(st);
   // Finish: below the dead band the step is not sent (a recovering fixture always moves).
-  if (cfg.dead_band > 0.0 && !res.recovering && w.dq.norm() < cfg.dead_band) return hold(CycleStatus::dead_band);
+  if (cfg.dead_band > 0.0 && !res.recovering && cycle.dq.norm() < cfg.dead_band) return hold(CycleStatus::dead_band);
   res.status = CycleStatus::ok;
-  res.dq = w.dq;
+  res.dq = cycle.dq;
   return res;
 }
 
@@ -203,7 +203,7 @@ CycleSolver& CycleSolver::operator=(CycleSolver&&) noexcept = default;
 const CycleResult& CycleSolver::step(const Eigen::Ref<const VecX>& q, const OperatorInput& input) noexcept {
   return impl_->step(q, input);
 }
-const QpProblem& CycleSolver::last_problem() const noexcept { return impl_->w.qp; }
+const QpProblem& CycleSolver::last_problem() const noexcept { return impl_->cycle.qp; }
 const RobotModel& CycleSolver::model() const noexcept { return impl_->model; }
 const CycleConfig& CycleSolver::config() const noexcept { return impl_->cfg; }
 int CycleSolver::fixture_count() const noexcept { return static_cast<int>(impl_->fixtures.size()); }

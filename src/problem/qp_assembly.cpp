@@ -105,16 +105,16 @@ bool build_bounds(const RobotModel& model, const CycleConfig& config, const Eige
   return outside;
 }
 
-void add_weighted_term(const ConstraintBlock& blk, const Vec3& c, double e, double w, MatX& H, VecX& g) noexcept {
-  const int k = blk.dim;
-  const int n = static_cast<int>(blk.B.cols());
+void add_weighted_term(const ConstraintBlock& block, const Vec3& c, double e, double w, MatX& H, VecX& g) noexcept {
+  const int k = block.dim;
+  const int n = static_cast<int>(block.B.cols());
   for (int i = 0; i < n; ++i) {
     double ri = 0.0;
-    for (int r = 0; r < k; ++r) ri += c[r] * blk.B(r, i);
+    for (int r = 0; r < k; ++r) ri += c[r] * block.B(r, i);
     g[i] += w * ri * e;
     for (int j = 0; j < n; ++j) {
       double rj = 0.0;
-      for (int r = 0; r < k; ++r) rj += c[r] * blk.B(r, j);
+      for (int r = 0; r < k; ++r) rj += c[r] * block.B(r, j);
       H(i, j) += w * ri * rj;
     }
   }

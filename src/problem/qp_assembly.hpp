@@ -33,9 +33,9 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
                      const std::vector<std::unique_ptr<Fixture>>& fixtures, const CycleBlocks& blocks,
                      const Bounds& bounds, Objective& objective) noexcept;
 
-/// Adds the weighted term ½·w·(cᵀ(a + BΔq) − cᵀa + e)²·2 of block `blk`, i.e. H += w·rrᵀ,
-/// g += w·e·r with r = Bᵀc (the first dim entries of c).
-void add_weighted_term(const ConstraintBlock& blk, const Vec3& c, double e, double w, MatX& H, VecX& g) noexcept;
+/// Adds the term (w/2)·(rᵀΔq + e)² of `block` to ½ΔqᵀHΔq + gᵀΔq, r = Bᵀc (the first dim
+/// entries of c): H += w·rrᵀ, g += w·e·r. Soft blocks and recovery stage A use it.
+void add_weighted_term(const ConstraintBlock& block, const Vec3& c, double e, double w, MatX& H, VecX& g) noexcept;
 
 /// Loads the objective (Hessian shifted by shift·I) and the bounds into pb, no rows changed.
 void load_problem(const Objective& objective, const Bounds& bounds, double shift, QpProblem& pb) noexcept;

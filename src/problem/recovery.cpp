@@ -64,30 +64,30 @@ void load_reach_bounds(const Bounds& bounds, double step_norm, QpProblem& reach)
 
 /// Sets r_eff (inner_eff) of each violated block to what stage A reached; true if some block
 /// stalled (conflicting fixtures added).
-bool take_reach(CycleWorkspace& w, const VecX& x) noexcept {
-  const CycleConfig& cfg = w.config;
+bool take_reach(CycleWorkspace& cycle, const VecX& x) noexcept {
+  const CycleConfig& cfg = cycle.config;
   const double tiny = kReachMarginTolerances * cfg.qp_feasibility_tolerance;
   bool stalled = false;
-  for (int b : w.blocks.hard()) {
-    BlockPlan& p = w.blocks.plan_of(b);
+  for (int b : cycle.blocks.hard()) {
+    BlockPlan& p = cycle.blocks.plan_of(b);
     if (!violated(p)) continue;
-    const Vec3 v = w.blocks.value(b, x);
+    const Vec3 v = cycle.blocks.value(b, x);
     const double stall = kStallFraction * p.metric0 + tiny;
     if (p.recovering) {
-      const double reach = w.blocks.metric(b, v);
+      const double reach = cycle.blocks.metric(b, v);
       if (p.metric0 - reach <= stall) {
         stalled = true;
-        add_conflict(w.result.conflicting, w.blocks.fixture_of(b));
+        add_conflict(cycle.result.conflicting, cycle.blocks.fixture_of(b));
       }
       const double margin = std::max(reach, p.r_target) * cfg.exact_tolerance + tiny;
       p.r_eff = std::min(std::max(p.r_eff, reach + margin), p.metric0);
       p.r_rows = p.r_eff;
     }
     if (p.inner_recovering) {
-      const double reach = w.blocks.inner_metric(b, v);
+      const double reach = cycle.blocks.inner_metric(b, v);
       if (reach - p.metric0 <= stall) {
         stalled = true;
-        add_conflict(w.result.conflicting, w.blocks.fixture_of(b));
+        add_conflict(cycle.result.conflicting, cycle.blocks.fixture_of(b));
       }
       p.inner_eff = std::max(std::min(p.inner_eff, reach - tiny), p.metric0);
     }
@@ -97,15 +97,15 @@ bool take_reach(CycleWorkspace& w, const VecX& x) noexcept {
 
 }  // namespace
 
-ReachVerdict reach_with_bounds_only(CycleWorkspace& w) noexcept {
+ReachVerdict reach_with_bounds_only(CycleWorkspace& cycle) noexcept {
   // Minimize Σ (violation_b / violation_b(0))² subject to the bounds (and the ‖Δq‖ bound).
-  QpProblem& reach = w.reach;
-  const int n = w.n;
+  QpProblem& reach = cycle.reach;
+  const int n = cycle.n;
   reach.n = n;
   reach.m = 0;
   reach.H.setZero();
   reach.g.setZero();
-  add_reach_terms(w.blocks, reach);
+  add_reach_terms(cycle.blocks, reach);
   // Normalize (the minimizer does not depend on the objective's scale) and damp relative to
   // it, so the Hessian is well conditioned whatever the violations' magnitudes.
   double scale = 0.0;
@@ -115,12 +115,12 @@ ReachVerdict reach_with_bounds_only(CycleWorkspace& w) noexcept {
     reach.g.head(n) /= scale;
   }
   for (int i = 0; i < n; ++i) reach.H(i, i) += kReachDamping;
-  load_reach_bounds(w.bounds, w.step_norm, reach);
+  load_reach_bounds(cycle.bounds, cycle.step_norm, reach);
   const auto t0 = Clock::now();
-  const QpResult& r = w.log.record(w.solver.solve(reach), t0);
+  const QpResult& r = cycle.log.record(cycle.solver.solve(reach), t0);
   if (r.status != QpStatus::solved) return ReachVerdict::failed;
-  if (!take_reach(w, r.x)) return ReachVerdict::reached;
-  add_conflict(w.result.conflicting, kJointLimits);  // the limits stop it: nothing brings it back
+  if (!take_reach(cycle, r.x)) return ReachVerdict::reached;
+  add_conflict(cycle.result.conflicting, kJointLimits);  // the limits stop it: nothing brings it back
   return ReachVerdict::stalled;
 }
 
@@ -128,23 +128,23 @@ namespace {
 
 /// Stage B's check of one side of a violated block: the progress made is at least
 /// recovery_min_progress of the `required` one (else its fixture joins the conflict).
-bool enough_progress(CycleWorkspace& w, int fixture, double required, double progress) noexcept {
-  const double tiny = kReachMarginTolerances * w.config.qp_feasibility_tolerance;
-  if (required > tiny && !(progress < w.config.recovery_min_progress * required)) return true;
-  add_conflict(w.result.conflicting, fixture);
-  if (!(required > tiny)) add_conflict(w.result.conflicting, kJointLimits);
+bool enough_progress(CycleWorkspace& cycle, int fixture, double required, double progress) noexcept {
+  const double tiny = kReachMarginTolerances * cycle.config.qp_feasibility_tolerance;
+  if (required > tiny && !(progress < cycle.config.recovery_min_progress * required)) return true;
+  add_conflict(cycle.result.conflicting, fixture);
+  if (!(required > tiny)) add_conflict(cycle.result.conflicting, kJointLimits);
   return false;
 }
 
 }  // namespace
 
-bool progress_with_stack(CycleWorkspace& w) noexcept {
+bool progress_with_stack(CycleWorkspace& cycle) noexcept {
   // Stage A's objective, subject to the bounds AND every hard block, the violated ones kept
   // "not worse" (r_eff = their value at q); r_eff is then set to what this solve reached.
-  const CycleConfig& cfg = w.config;
-  const int n = w.n;
-  for (int b : w.blocks.hard()) {
-    BlockPlan& p = w.blocks.plan_of(b);
+  const CycleConfig& cfg = cycle.config;
+  const int n = cycle.n;
+  for (int b : cycle.blocks.hard()) {
+    BlockPlan& p = cycle.blocks.plan_of(b);
     if (p.recovering) {
       p.r_required = p.r_eff;
       p.r_eff = p.metric0;
@@ -155,20 +155,20 @@ bool progress_with_stack(CycleWorkspace& w) noexcept {
       p.inner_eff = p.metric0;
     }
   }
-  w.qp.H.topLeftCorner(n, n) = w.reach.H.topLeftCorner(n, n);
-  w.qp.g.head(n) = w.reach.g.head(n);
-  bool ok = w.loop.run(w.qp, false, w.log, w.result) == LoopOutcome::solved;
+  cycle.qp.H.topLeftCorner(n, n) = cycle.reach.H.topLeftCorner(n, n);
+  cycle.qp.g.head(n) = cycle.reach.g.head(n);
+  bool ok = cycle.loop.run(cycle.qp, false, cycle.log, cycle.result) == LoopOutcome::solved;
   const double tiny = kReachMarginTolerances * cfg.qp_feasibility_tolerance;
   // Once one block falls short, the later ones keep what stage A required of them.
-  for (int b : w.blocks.hard()) {
-    BlockPlan& p = w.blocks.plan_of(b);
+  for (int b : cycle.blocks.hard()) {
+    BlockPlan& p = cycle.blocks.plan_of(b);
     if (!violated(p)) continue;
-    const int fixture = w.blocks.fixture_of(b);
-    const Vec3 v = ok ? w.blocks.value(b, w.solver.result().x) : Vec3::Zero();
+    const int fixture = cycle.blocks.fixture_of(b);
+    const Vec3 v = ok ? cycle.blocks.value(b, cycle.solver.result().x) : Vec3::Zero();
     if (p.recovering) {
       if (ok) {
-        const double reach = w.blocks.metric(b, v);
-        ok = enough_progress(w, fixture, p.metric0 - p.r_required, p.metric0 - reach);
+        const double reach = cycle.blocks.metric(b, v);
+        ok = enough_progress(cycle, fixture, p.metric0 - p.r_required, p.metric0 - reach);
         const double margin = std::max(reach, p.r_target) * cfg.exact_tolerance + tiny;
         p.r_eff = std::min(std::max(p.r_required, reach + margin), p.metric0);
       } else {
@@ -179,15 +179,15 @@ bool progress_with_stack(CycleWorkspace& w) noexcept {
     }
     if (p.inner_recovering) {
       if (ok) {
-        const double reach = w.blocks.inner_metric(b, v);
-        ok = enough_progress(w, fixture, p.inner_required - p.metric0, reach - p.metric0);
+        const double reach = cycle.blocks.inner_metric(b, v);
+        ok = enough_progress(cycle, fixture, p.inner_required - p.metric0, reach - p.metric0);
         p.inner_eff = std::max(std::min(p.inner_required, reach - tiny), p.metric0);
       } else {
         p.inner_eff = p.inner_required;
       }
     }
   }
-  load_problem(w.objective, w.bounds, 0.0, w.qp);
+  load_problem(cycle.objective, cycle.bounds, 0.0, cycle.qp);
   return ok;
 }
 

@@ -11,27 +11,27 @@ namespace vfix::detail {
 class ModeSolver {
  public:
   virtual ~ModeSolver() = default;
-  /// The cycle's problem on the current plan; w.dq gets the step.
-  virtual CycleStatus solve(CycleWorkspace& w, const PlanVerdict& plan) noexcept = 0;
-  /// The same problem with the Hessian H + μI (the ‖Δq‖ bound's multiplier), warm from w.dq.
-  virtual CycleStatus solve_shifted(CycleWorkspace& w, double mu) noexcept = 0;
-  /// The problem again after the verification tightened the plan, warm from w.dq.
-  virtual CycleStatus resolve(CycleWorkspace& w) noexcept = 0;
+  /// The cycle's problem on the current plan; cycle.dq gets the step.
+  virtual CycleStatus solve(CycleWorkspace& cycle, const PlanVerdict& plan) noexcept = 0;
+  /// The same problem with the Hessian H + μI (the ‖Δq‖ bound's multiplier), warm from cycle.dq.
+  virtual CycleStatus solve_shifted(CycleWorkspace& cycle, double mu) noexcept = 0;
+  /// The problem again after the verification tightened the plan, warm from cycle.dq.
+  virtual CycleStatus resolve(CycleWorkspace& cycle) noexcept = 0;
   /// A shell's inner side is a norm constraint (not the tangent row ûᵀv ≥ inner).
   virtual bool inner_side_is_norm() const noexcept = 0;
 };
 
-/// The solver of config.mode for workspace w (setup: allocates).
-std::unique_ptr<ModeSolver> make_mode_solver(const CycleWorkspace& w);
+/// The solver of config.mode for workspace cycle (setup: allocates).
+std::unique_ptr<ModeSolver> make_mode_solver(const CycleWorkspace& cycle);
 /// Linear and exact modes: the cut loop with the recovery policy around it.
 std::unique_ptr<ModeSolver> make_qp_mode_solver();
 /// Nonlinear mode: SLSQP on the norms, the exact form as its fallback.
-std::unique_ptr<ModeSolver> make_nonlinear_mode_solver(const CycleWorkspace& w);
+std::unique_ptr<ModeSolver> make_nonlinear_mode_solver(const CycleWorkspace& cycle);
 
 /// The QP modes' solve with the recovery stages (also the nonlinear mode's fallback).
-CycleStatus solve_qp_with_recovery(CycleWorkspace& w, PlanVerdict plan) noexcept;
+CycleStatus solve_qp_with_recovery(CycleWorkspace& cycle, PlanVerdict plan) noexcept;
 /// The main QP with H + μI on the current plan, warm from this cycle.
-CycleStatus solve_qp_shifted(CycleWorkspace& w, double mu) noexcept;
+CycleStatus solve_qp_shifted(CycleWorkspace& cycle, double mu) noexcept;
 
 /// Stage A of the recovery.
 enum class ReachVerdict {
@@ -40,16 +40,16 @@ enum class ReachVerdict {
   reached   ///< every violated block's r_eff is now what the bounds let it reach
 };
 /// Stage A: how far each violated block can be brought back with the bounds alone.
-ReachVerdict reach_with_bounds_only(CycleWorkspace& w) noexcept;
+ReachVerdict reach_with_bounds_only(CycleWorkspace& cycle) noexcept;
 /// Stage B: true when every violated block, with the other hard blocks kept, makes at least
 /// recovery_min_progress of the progress stage A found possible.
-bool progress_with_stack(CycleWorkspace& w) noexcept;
+bool progress_with_stack(CycleWorkspace& cycle) noexcept;
 
 /// ‖Δq‖ ≤ step_norm_max exactly, by the shifted-Hessian root.
 class StepNormBound {
  public:
   explicit StepNormBound(int dof) : best_(VecX::Zero(dof)) {}
-  CycleStatus enforce(CycleWorkspace& w) noexcept;
+  CycleStatus enforce(CycleWorkspace& cycle) noexcept;
 
  private:
   VecX best_;  // the longest step found within the bound
@@ -60,21 +60,21 @@ class Verifier {
  public:
   /// Setup: room for one fixture's blocks; re-solves are bounded by `step_norm` again.
   Verifier(int dof, int most_blocks_per_fixture, StepNormBound& step_norm);
-  /// Verifies w.dq at q, correcting and shortening it (CycleConfig::verify_corrections,
+  /// Verifies cycle.dq at q, correcting and shortening it (CycleConfig::verify_corrections,
   /// verify_halvings); ok or the status to hold with.
-  CycleStatus run(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept;
+  CycleStatus run(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept;
 
  private:
   struct Verdict {
     CycleStatus status = CycleStatus::ok;
     double excess = 0.0;  ///< how far the failing fixture is beyond its threshold
   };
-  Verdict check(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept;
-  bool check_limits(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept;
-  bool tighten(CycleWorkspace& w, int fixture, double excess) noexcept;
-  bool tighten_block(CycleWorkspace& w, int b, const ConstraintBlock& after, int pass, double excess) noexcept;
-  CycleStatus correct(CycleWorkspace& w, const Eigen::Ref<const VecX>& q, Verdict& verdict) noexcept;
-  CycleStatus halve(CycleWorkspace& w, const Eigen::Ref<const VecX>& q, CycleStatus status) noexcept;
+  Verdict check(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept;
+  bool check_limits(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept;
+  bool tighten(CycleWorkspace& cycle, int fixture, double excess) noexcept;
+  bool tighten_block(CycleWorkspace& cycle, int b, const ConstraintBlock& after, int pass, double excess) noexcept;
+  CycleStatus correct(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, Verdict& verdict) noexcept;
+  CycleStatus halve(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, CycleStatus status) noexcept;
 
   StepNormBound* step_norm_;
   std::vector<ConstraintBlock> after_;  // one fixture's blocks re-linearized after the step

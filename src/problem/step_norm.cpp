@@ -23,30 +23,31 @@ constexpr double kMaxShiftRatio = 1e18;
 
 }  // namespace
 
-CycleStatus StepNormBound::enforce(CycleWorkspace& w) noexcept {
+CycleStatus StepNormBound::enforce(CycleWorkspace& cycle) noexcept {
   // ‖Δq‖ ≤ s exactly: the solution of the problem with the ball is the solution of the problem
   // without it and with H + μI, for the μ ≥ 0 at which ‖Δq(μ)‖ = s (KKT; ‖Δq(μ)‖ does not
   // increase with μ). 1/‖Δq(μ)‖ is nearly linear in μ (exactly so for H = hI and no active
   // rows), so regula falsi on it (Illinois variant) converges in a few warm solves.
-  if (w.step_norm <= 0.0) return CycleStatus::ok;
-  const double s = w.step_norm, upper = s * (1.0 + w.config.exact_tolerance), lower = s * (1.0 - kNormBandBelow);
-  double nx = w.dq.norm();
+  if (cycle.step_norm <= 0.0) return CycleStatus::ok;
+  const double s = cycle.step_norm;
+  const double upper = s * (1.0 + cycle.config.exact_tolerance), lower = s * (1.0 - kNormBandBelow);
+  double nx = cycle.dq.norm();
   if (nx <= upper) return CycleStatus::ok;
   double h = 0.0;
-  for (int i = 0; i < w.n; ++i) h = std::max(h, w.objective.H(i, i));
+  for (int i = 0; i < cycle.n; ++i) h = std::max(h, cycle.objective.H(i, i));
   h = std::max(h, kMinCurvature);
   double mu_lo = 0.0, f_lo = 1.0 / nx - 1.0 / s, mu_hi = 0.0, f_hi = 0.0;
   bool have_hi = false, have_best = false;
   int side = 0;  // Illinois: which end was kept last
   double mu = h * (nx / s - 1.0);
   for (int it = 0; it < kMaxShifts; ++it) {
-    const CycleStatus st = w.modes->solve_shifted(w, mu);
-    ++w.result.rounds;
+    const CycleStatus st = cycle.modes->solve_shifted(cycle, mu);
+    ++cycle.result.rounds;
     if (st != CycleStatus::ok) return st;
-    nx = w.dq.norm();
+    nx = cycle.dq.norm();
     const double f = 1.0 / nx - 1.0 / s;
     if (nx <= upper) {
-      best_ = w.dq;
+      best_ = cycle.dq;
       have_best = true;
       if (nx >= lower) break;
       mu_hi = mu;
@@ -72,10 +73,10 @@ CycleStatus StepNormBound::enforce(CycleWorkspace& w) noexcept {
     mu = next;
   }
   if (!have_best) {
-    add_conflict(w.result.conflicting, kStepNormBound);
+    add_conflict(cycle.result.conflicting, kStepNormBound);
     return CycleStatus::infeasible;
   }
-  w.dq = best_;
+  cycle.dq = best_;
   return CycleStatus::ok;
 }
 

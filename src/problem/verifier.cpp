@@ -28,12 +28,12 @@ Verifier::Verifier(int dof, int most_blocks_per_fixture, StepNormBound& step_nor
       q_next_(VecX::Zero(dof)),
       dq_full_(VecX::Zero(dof)) {}
 
-bool Verifier::check_limits(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept {
+bool Verifier::check_limits(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept {
   // Increment limits, and position limits (or not worse when already outside).
-  const CycleConfig& cfg = w.config;
-  VecX& dq = w.dq;
-  for (int k = 0; k < w.n; ++k) {
-    const double step = w.model.velocity_limits()[k] * cfg.velocity_scale * cfg.dt;
+  const CycleConfig& cfg = cycle.config;
+  VecX& dq = cycle.dq;
+  for (int k = 0; k < cycle.n; ++k) {
+    const double step = cycle.model.velocity_limits()[k] * cfg.velocity_scale * cfg.dt;
     // The solvers meet bounds to an absolute tolerance (1e-10), which is more than a whole
     // increment of a very slow joint: the increment limit is a promise to the hardware, so
     // the step is put exactly on it (a change within that tolerance; the fixtures are
@@ -43,33 +43,34 @@ bool Verifier::check_limits(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) 
     const double slack = kIncrementSlack * step + kAbsoluteSlack;
     if (std::abs(dq[k]) > step + slack) return false;
     const double qn = q[k] + dq[k];
-    const double lo = w.model.lower_limits()[k], hi = w.model.upper_limits()[k];
+    const double lo = cycle.model.lower_limits()[k], hi = cycle.model.upper_limits()[k];
     const double pos_slack = kPositionSlack * std::max(1.0, std::abs(qn)) + slack;
     if ((qn < lo - pos_slack && qn < q[k] - pos_slack) || (qn > hi + pos_slack && qn > q[k] + pos_slack)) return false;
   }
   return true;
 }
 
-Verifier::Verdict Verifier::check(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept {
-  CycleResult& res = w.result;
-  if (!w.dq.allFinite()) return {CycleStatus::solver_failure, 0.0};
-  if (!check_limits(w, q)) {
+Verifier::Verdict Verifier::check(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept {
+  CycleResult& res = cycle.result;
+  if (!cycle.dq.allFinite()) return {CycleStatus::solver_failure, 0.0};
+  if (!check_limits(cycle, q)) {
     res.failed_fixture = kJointLimits;
     return {CycleStatus::verification_failed, 0.0};
   }
-  if (w.step_norm > 0.0 && w.dq.norm() > w.step_norm * (1.0 + w.config.exact_tolerance) + kAbsoluteSlack) {
+  const double norm_limit = cycle.step_norm * (1.0 + cycle.config.exact_tolerance) + kAbsoluteSlack;
+  if (cycle.step_norm > 0.0 && cycle.dq.norm() > norm_limit) {
     res.failed_fixture = kStepNormBound;
     return {CycleStatus::verification_failed, 0.0};
   }
-  q_next_ = q + w.dq;
-  w.probe.probe(q_next_, res.after);
+  q_next_ = q + cycle.dq;
+  cycle.probe.probe(q_next_, res.after);
   // Hard fixtures: within the acceptance threshold of the form in use, or — for a fixture
   // that was violated beyond it — not worse than before.
-  for (std::size_t f = 0; f < w.fixtures.size(); ++f) {
-    const double t = w.fixtures[f]->residual(res.after);
+  for (std::size_t f = 0; f < cycle.fixtures.size(); ++f) {
+    const double t = cycle.fixtures[f]->residual(res.after);
     res.residuals[f] = t;
-    if (w.fixtures[f]->options().role != FixtureRole::hard) continue;
-    const double threshold = acceptance_threshold(w.blocks.fixture_allowance(static_cast<int>(f)), w.config);
+    if (cycle.fixtures[f]->options().role != FixtureRole::hard) continue;
+    const double threshold = acceptance_threshold(cycle.blocks.fixture_allowance(static_cast<int>(f)), cycle.config);
     const double limit = std::max(threshold, res.residuals_before[f]);
     if (!std::isfinite(t) || t > limit) {
       res.failed_fixture = static_cast<int>(f);
@@ -79,7 +80,7 @@ Verifier::Verdict Verifier::check(CycleWorkspace& w, const Eigen::Ref<const VecX
   return {CycleStatus::ok, 0.0};
 }
 
-bool Verifier::tighten(CycleWorkspace& w, int f, double by) noexcept {
+bool Verifier::tighten(CycleWorkspace& cycle, int f, double by) noexcept {
   // The step's linear prediction v = a + BΔq met the bounds, the true residual does not: the
   // second-order terms. Measure them per block — the fixture linearized again at the state
   // after the step gives the true task vector, whose norm (basis-independent) or value is
@@ -88,28 +89,29 @@ bool Verifier::tighten(CycleWorkspace& w, int f, double by) noexcept {
   // block shows such an error (the excess has another cause), every near-active block is
   // tightened by twice the fixture's excess instead.
   if (!(by < kInf)) return false;
-  const int b0 = w.blocks.first_block(f), count = w.blocks.first_block(f + 1) - b0;
+  const int b0 = cycle.blocks.first_block(f), count = cycle.blocks.first_block(f + 1) - b0;
   if (count <= 0) return false;
-  w.fixtures[static_cast<std::size_t>(f)]->linearize(
-      w.result.after, std::span<ConstraintBlock>(after_.data(), static_cast<std::size_t>(count)));
+  cycle.fixtures[static_cast<std::size_t>(f)]->linearize(
+      cycle.result.after, std::span<ConstraintBlock>(after_.data(), static_cast<std::size_t>(count)));
   bool any = false;
   for (int pass = 0; pass < kTightenPasses && !any; ++pass)
-    for (int i = 0; i < count; ++i) any = tighten_block(w, b0 + i, after_[static_cast<std::size_t>(i)], pass, by) || any;
+    for (int i = 0; i < count; ++i)
+      any = tighten_block(cycle, b0 + i, after_[static_cast<std::size_t>(i)], pass, by) || any;
   return any;
 }
 
-bool Verifier::tighten_block(CycleWorkspace& w, int b, const ConstraintBlock& after, int pass, double by) noexcept {
-  BlockPlan& p = w.blocks.plan_of(b);
+bool Verifier::tighten_block(CycleWorkspace& cycle, int b, const ConstraintBlock& after, int pass, double by) noexcept {
+  BlockPlan& p = cycle.blocks.plan_of(b);
   if (!p.hard || p.form == BlockForm::none) return false;
-  const ConstraintBlock& blk = w.blocks.block(b);
-  const double margin = 0.5 * (w.config.verify_tolerance + w.config.second_order_tolerance);
+  const ConstraintBlock& blk = cycle.blocks.block(b);
+  const double margin = 0.5 * (cycle.config.verify_tolerance + cycle.config.second_order_tolerance);
   const int k = blk.dim;
-  const Vec3 v = w.blocks.value(b, w.dq);
+  const Vec3 v = cycle.blocks.value(b, cycle.dq);
   const double t_norm = norm_k(after.a, k), p_norm = norm_k(v, k);
   bool any = false;
   // Inner side of a shell: true radius below the prediction.
   if (blk.shape == BlockShape::shell && p.inner_eff > 0.0) {
-    const double pred_in = w.modes->inner_side_is_norm() ? p_norm : p.u.dot(v);
+    const double pred_in = cycle.modes->inner_side_is_norm() ? p_norm : p.u.dot(v);
     const double e_in = pass < 2 ? pred_in - t_norm : 2.0 * by;
     if (e_in > 0.0 && (pass > 0 || t_norm < std::max(blk.inner, 0.0))) {
       const double in_new = std::max(p.inner_eff, pred_in) + e_in + margin;
@@ -165,53 +167,53 @@ bool Verifier::tighten_block(CycleWorkspace& w, int b, const ConstraintBlock& af
   return true;
 }
 
-CycleStatus Verifier::correct(CycleWorkspace& w, const Eigen::Ref<const VecX>& q, Verdict& verdict) noexcept {
-  CycleResult& res = w.result;
+CycleStatus Verifier::correct(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, Verdict& verdict) noexcept {
+  CycleResult& res = cycle.result;
   for (int c = 0; verdict.status == CycleStatus::verification_failed && res.failed_fixture >= 0 &&
-                  c < w.config.verify_corrections;
+                  c < cycle.config.verify_corrections;
        ++c) {
-    if (!tighten(w, res.failed_fixture, verdict.excess)) break;
+    if (!tighten(cycle, res.failed_fixture, verdict.excess)) break;
     ++res.corrections;
-    dq_full_ = w.dq;  // the step that failed: shortened below if the correction fails
+    dq_full_ = cycle.dq;  // the step that failed: shortened below if the correction fails
     const int failed = res.failed_fixture;
-    CycleStatus st = w.modes->resolve(w);
-    if (st == CycleStatus::ok) st = step_norm_->enforce(w);
-    res.solve_time_s = w.log.seconds();
+    CycleStatus st = cycle.modes->resolve(cycle);
+    if (st == CycleStatus::ok) st = step_norm_->enforce(cycle);
+    res.solve_time_s = cycle.log.seconds();
     if (st != CycleStatus::ok) {
       // The tightened problem has no solution (the excess ate the room left by the other
       // fixtures): not a conflict of the stack, so go back to the failed step and shorten it.
-      w.dq = dq_full_;
+      cycle.dq = dq_full_;
       res.failed_fixture = failed;
       res.conflicting.clear();
       verdict.status = CycleStatus::verification_failed;
       break;
     }
-    verdict = check(w, q);
+    verdict = check(cycle, q);
   }
   return verdict.status;
 }
 
-CycleStatus Verifier::halve(CycleWorkspace& w, const Eigen::Ref<const VecX>& q, CycleStatus status) noexcept {
+CycleStatus Verifier::halve(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, CycleStatus status) noexcept {
   // Shorter steps along the same direction (see CycleConfig::verify_halvings); each one is
   // verified in full, so a pass is as safe as the full step's would have been.
-  CycleResult& res = w.result;
-  if (status != CycleStatus::verification_failed || res.failed_fixture < 0 || w.config.verify_halvings <= 0)
+  CycleResult& res = cycle.result;
+  if (status != CycleStatus::verification_failed || res.failed_fixture < 0 || cycle.config.verify_halvings <= 0)
     return status;
-  dq_full_ = w.dq;
+  dq_full_ = cycle.dq;
   double alpha = 1.0;
   while (status == CycleStatus::verification_failed && res.failed_fixture >= 0 &&
-         res.halvings < w.config.verify_halvings) {
+         res.halvings < cycle.config.verify_halvings) {
     alpha *= 0.5;
     ++res.halvings;
-    w.dq = alpha * dq_full_;
-    status = check(w, q).status;
+    cycle.dq = alpha * dq_full_;
+    status = check(cycle, q).status;
   }
   return status;
 }
 
-CycleStatus Verifier::run(CycleWorkspace& w, const Eigen::Ref<const VecX>& q) noexcept {
-  Verdict verdict = check(w, q);
-  return halve(w, q, correct(w, q, verdict));
+CycleStatus Verifier::run(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept {
+  Verdict verdict = check(cycle, q);
+  return halve(cycle, q, correct(cycle, q, verdict));
 }
 
 }  // namespace vfix::detail

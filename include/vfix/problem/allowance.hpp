@@ -30,13 +30,19 @@ enum class BlockForm : std::uint8_t {
 /// nonlinear mode): SLSQP accepts a norm that exceeds its radius by this much [m or rad].
 inline constexpr double kSqpFeasibilitySlack = 1e-10;
 
+/// Whether a ball or shell takes its polyhedral (facet) form: linear mode and a fixture of
+/// linear form (which gives its blocks a facet set).
+inline bool polyhedral(const ConstraintBlock& block, const CycleConfig& config) noexcept {
+  return config.mode == SolveMode::linear && block.facets != nullptr;
+}
+
 /// The form of a block that is not recovering: facets for a ball or shell with a facet set
 /// in linear mode (a shell's tangent band with CycleConfig::shell_band), cutting planes for
 /// every other ball or shell (exact and nonlinear modes, fixtures of nonlinear form), the row
 /// itself for a half-space or slab. A recovering ball or shell is brought back by cuts.
 inline BlockForm form_in_use(const ConstraintBlock& block, const CycleConfig& config, bool recovering) noexcept {
   if (block.shape == BlockShape::halfspace || block.shape == BlockShape::slab) return BlockForm::scalar;
-  const bool facets = config.mode == SolveMode::linear && block.facets != nullptr;
+  const bool facets = polyhedral(block, config);
   if (recovering) return BlockForm::cuts;
   if (facets && block.shape == BlockShape::shell && config.shell_band) return BlockForm::band;
   return facets ? BlockForm::facets : BlockForm::cuts;
