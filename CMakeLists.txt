@@ -46,6 +46,7 @@ if(VFIX_BUILD_TOOL)
   add_executable(vfix_tool ${VFIX_TOOL_SOURCES})
   set_target_properties(vfix_tool PROPERTIES OUTPUT_NAME vfix)
   target_link_libraries(vfix_tool PRIVATE vfix vfix_warnings nlohmann_json::nlohmann_json yaml-cpp)
+  target_compile_definitions(vfix_tool PRIVATE VFIX_VERSION="${PROJECT_VERSION}")
   install(TARGETS vfix_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

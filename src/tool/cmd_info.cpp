@@ -32,12 +32,22 @@ std::string fmt_limit(double v) {
   return buf;
 }
 
+const CommandSpec kInfoSpec{"info",
+                            "ROBOT.urdf [--base LINK] [--tip LINK] [--json]",
+                            "Prints the chain base -> tip: joints in order with type, axis, limits, velocity limits.",
+                            {{"base", "LINK", "base link of the chain (default: the URDF root)"},
+                             {"tip", "LINK", "tip link of the chain (default: the only leaf)"},
+                             {"json", "", "print one JSON object instead of the table"}}};
+
 }  // namespace
 
 int cmd_info(const ArgList& argv) {
-  const Args args(argv, {"base", "tip"}, {"json"});
-  if (args.positional().size() != 1)
-    throw UsageError("expected one URDF file: vfix info ROBOT.urdf [--base LINK] [--tip LINK] [--json]");
+  const Args args(argv, kInfoSpec);
+  if (args.help()) {
+    kInfoSpec.print_help(stdout);
+    return 0;
+  }
+  if (args.positional().size() != 1) throw UsageError("expected one URDF file: vfix info " + kInfoSpec.synopsis);
   const std::string& path = args.positional().front();
   const RobotModel model = load_urdf_file(path, args.value("tip").value_or(""), args.value("base").value_or(""));
 

@@ -10,9 +10,20 @@
 #include "vfix/solvers/qp_json.hpp"
 
 namespace vfix::tool {
+namespace {
+
+const CommandSpec kQpSpec{"qp", "PROBLEM.json [--solver active-set|nlopt]",
+                          "Solves one QP from a file (e.g. a failure dump of vfix run) and prints the result as JSON.",
+                          {{"solver", "NAME", "active-set (default) or nlopt"}}};
+
+}  // namespace
 
 int cmd_qp(const ArgList& argv) {
-  const Args args(argv, {"solver"}, {});
+  const Args args(argv, kQpSpec);
+  if (args.help()) {
+    kQpSpec.print_help(stdout);
+    return 0;
+  }
   if (args.positional().size() != 1)
     throw UsageError("expected one PROBLEM.json, got " + std::to_string(args.positional().size()) +
                      " arguments");

@@ -10,11 +10,13 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: vfix <command> [options]\n"
+    "usage: vfix <command> [options]      (vfix <command> --help lists its options)\n"
     "  info ROBOT.urdf [--base LINK] [--tip LINK] [--json]\n"
     "  fk   ROBOT.urdf --tip LINK [--base LINK] --q v1,v2,... [--point x,y,z] [--json]\n"
-    "  run  SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet]\n"
-    "  qp   PROBLEM.json [--solver active-set|nlopt]\n";
+    "  run  SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet] [--every N] [--progress] [--strict]\n"
+    "       [--dump-failures DIR]\n"
+    "  qp   PROBLEM.json [--solver active-set|nlopt]\n"
+    "  vfix --version\n";
 
 }  // namespace
 
@@ -31,6 +33,10 @@ int main(int argc, char** argv) {
     if (command == "fk") return cmd_fk(args);
     if (command == "qp") return cmd_qp(args);
     if (command == "run") return cmd_run(args);
+    if (command == "--version" || command == "-V") {
+      std::printf("vfix %s\n", VFIX_VERSION);
+      return 0;
+    }
     if (command == "--help" || command == "-h" || command == "help") {
       std::fputs(kUsage, stdout);
       return 0;
