@@ -113,7 +113,7 @@ int cmd_run(const ArgList& args) {
   std::optional<CsvTrajectorySink> csv;
   bool progress_drawn = false;
   const RunOptions options = run_options(a, csv, progress_drawn);
-  if (!csv && !a.flag("quiet"))
+  if (!csv && !a.flag("quiet") && !a.flag("json"))
     std::fprintf(stderr, "vfix run: note: no --out given, the trajectory is not written\n");
   const RunReport report = run_scenario(s, options);
   if (progress_drawn) {

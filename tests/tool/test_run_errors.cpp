@@ -141,7 +141,7 @@ std::vector<Case> cases() {
       {kDriver, "  seed: 3\n  faults:\n    - {at: 0.005, kind: explode}\n",
        "driver.faults[0].kind: expected one of read_error | write_error | drop | stall, got explode"},
       // wrong choices, names and booleans
-      {kControl, "  solver: magic\n", "control.solver: expected one of qp | nlopt | exact, got magic"},
+      {kControl, "  solver: magic\n", "control.solver: expected one of linear | nonlinear | exact | qp | nlopt, got magic"},
       {"      - type: line\n", "      - type: lines\n",
        "phases[1].fixtures[0].type: expected one of dot | direction | line | spin | plane | sphere | rcm_cone | port_rcm, got lines"},
       {kHold, "      kind: wiggle\n", "phases[0].input.kind: expected one of hold | velocity | toward | circle | file, got wiggle"},

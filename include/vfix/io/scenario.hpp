@@ -77,7 +77,7 @@ struct RobotSpec {
 /// `control:`.
 struct ControlSpec {
   double rate_hz = 1000.0;          ///< control cycle rate [Hz]
-  SolveMode solver = SolveMode::linear;  ///< qp → linear, nlopt → nonlinear, exact → exact
+  SolveMode solver = SolveMode::linear;  ///< linear (alias qp), nonlinear (alias nlopt), exact
   double position_weight = 1.0;     ///< c of the tip displacement [1/m²]
   double orientation_weight = 0.01; ///< c of the rotation [1/rad²]
   double damping = 1e-8;            ///< λ² added to the Hessian
@@ -142,8 +142,16 @@ CycleConfig make_cycle_config(const Scenario& scenario);
 ControllerSettings make_controller_settings(const Scenario& scenario);
 
 /// Reads a CSV of per-cycle tip increments: a header row naming the columns dx, dy, dz, rx,
-/// ry, rz (any order, no others), then one row per cycle [m, rad]. Returns 6×N.
+/// ry, rz (any order, no others), then one row per cycle [m, rad]. Returns 6×N. RFC 4180
+/// quoting is accepted; blank lines and lines starting with '#' are skipped.
 /// @throws std::invalid_argument naming the line and column that is wrong.
 Matrix6X load_increments_csv(const std::string& path);
+/// The input file of `input.kind: file`: per-cycle increments as load_increments_csv, or,
+/// when the header has a column `t`, timestamped tip poses t [s], x, y, z [m] and optionally
+/// rx, ry, rz (a rotation vector [rad], all three or none), times strictly increasing. Poses
+/// are interpolated linearly at t₀ + k·dt and returned as the increments between those
+/// samples (rotations as the rotation vector of R_{k+1}·R_kᵀ), so the recording plays at its
+/// own speed at any rate. @param dt the control period [s]. @throws std::invalid_argument.
+Matrix6X load_input_csv(const std::string& path, double dt);
 
 }  // namespace vfix
