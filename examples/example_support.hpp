@@ -22,6 +22,7 @@
 #include "vfix/kinematics/kinematics.hpp"
 #include "vfix/kinematics/urdf.hpp"
 #include "vfix/problem/cycle_solver.hpp"
+#include "vfix/problem/tool_probe.hpp"
 
 namespace vfix::examples {
 
@@ -64,16 +65,10 @@ inline RobotModel cartesian_tool(double speed, double turn, double travel = 0.5)
 
 /// Tool state at q (tip, rotation, axis, Jacobian), for a point on the chain's last link.
 inline ToolState state_at(const RobotModel& model, const VecX& q, const Vec3& tool_axis = Vec3::UnitZ()) {
-  KinematicsWorkspace ws(model);
-  forward_kinematics(model, ws, q);
-  const int link = static_cast<int>(model.links().size()) - 1;
-  ToolState s(model.dof());
-  const Pose& pose = ws.link_pose(link);
-  s.tip = pose.translation();
-  s.rotation = pose.linear();
-  s.axis = s.rotation * tool_axis;
-  point_jacobian(model, ws, link, Vec3::Zero(), s.jacobian);
-  return s;
+  CycleConfig config;
+  config.tool_axis = tool_axis;
+  ToolProbe probe(model, config);
+  return probe.at(q);
 }
 
 /// Damped Newton position IK: joint positions near q0 that put the tip at `target` (setup of

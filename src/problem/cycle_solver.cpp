@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "vfix/problem/allowance.hpp"
+#include "vfix/problem/tool_probe.hpp"
 #include "vfix/solvers/active_set_qp.hpp"
 #include "vfix/solvers/nlopt_sqp.hpp"
 
@@ -32,15 +34,6 @@ std::string_view to_string(CycleStatus s) noexcept {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// How a hard block enters the QP this cycle.
-enum class Treat : std::uint8_t {
-  none,
-  facets,  ///< polyhedral rows (linear form), generated lazily
-  cuts,    ///< tangent planes at v/‖v‖ until ‖v‖ ≤ r(1 + tol) (exact form)
-  band,    ///< shell in linear mode: the tangent plane at the current radial direction
-  scalar   ///< k = 1: the row itself (halfspace, slab)
-};
 
 enum class RowKind : std::uint8_t { outer, inner };
 
@@ -66,7 +59,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// The per-cycle plan of one block: how it enters the QP and with which effective radii.
 struct BlockPlan {
   bool hard = false;
-  Treat treat = Treat::none;
+  BlockForm treat = BlockForm::none;
   bool recovering = false;   ///< violated at q (outside the form in use)
   bool inner_recovering = false;
   double r_target = 0.0;     ///< radius the form guarantees when satisfied (true-ball metric)
@@ -83,7 +76,7 @@ struct BlockPlan {
   std::uint8_t scalar_used = 0;  ///< bit 0: +1 row, bit 1: −1 row, bit 2: inner row
 };
 
-void check_config(const CycleConfig& c) {
+const CycleConfig& checked(const CycleConfig& c) {
   auto bad = [](const std::string& field, const std::string& expected, double got) {
     throw std::invalid_argument("CycleConfig." + field + ": expected " + expected + ", got " +
                                 std::to_string(got));
@@ -99,13 +92,9 @@ void check_config(const CycleConfig& c) {
     bad("mode", "linear, nonlinear or exact", static_cast<int>(c.mode));
   if (!std::isfinite(c.velocity_scale) || c.velocity_scale <= 0.0 || c.velocity_scale > 1.0)
     bad("velocity_scale", "a fraction in (0, 1] of the URDF velocity limits", c.velocity_scale);
-  if (c.tip_link < -1) bad("tip_link", "a link index >= 0, or -1 for the chain's tip", c.tip_link);
   if (!std::isfinite(c.step_norm_max)) bad("step_norm_max", "a finite number (<= 0: none)", c.step_norm_max);
   finite_nonneg("dead_band", c.dead_band);
   if (!c.tip_point.allFinite()) throw std::invalid_argument("CycleConfig.tip_point: expected finite coordinates");
-  // The largest entry, not the norm: ‖(1e200, 1e200, 0)‖ overflows, and normalized() of it is 0.
-  if (!c.tool_axis.allFinite() || !(c.tool_axis.cwiseAbs().maxCoeff() > 0.0))
-    throw std::invalid_argument("CycleConfig.tool_axis: expected a finite non-zero direction");
   if (!std::isfinite(c.verify_tolerance) || c.verify_tolerance <= 0.0)
     bad("verify_tolerance", "a finite number > 0 [m or rad]", c.verify_tolerance);
   if (c.exact_max_rounds < 1) bad("exact_max_rounds", "an integer >= 1", c.exact_max_rounds);
@@ -122,6 +111,7 @@ void check_config(const CycleConfig& c) {
   if (!std::isfinite(c.nlopt_xtol_rel) || c.nlopt_xtol_rel <= 0.0)
     bad("nlopt_xtol_rel", "a finite number > 0", c.nlopt_xtol_rel);
   if (c.nlopt_max_evaluations < 1) bad("nlopt_max_evaluations", "an integer >= 1", c.nlopt_max_evaluations);
+  return c;
 }
 
 }  // namespace
@@ -130,12 +120,10 @@ void check_config(const CycleConfig& c) {
 
 struct CycleSolver::Impl {
   RobotModel model;
-  KinematicsWorkspace ws;
   std::vector<std::unique_ptr<Fixture>> fixtures;
   CycleConfig cfg;
+  ToolProbe probe;
   int n = 0;
-  int tip_link = 0;
-  Vec3 tool_axis = Vec3::UnitZ();
   double step_norm = 0.0;  // > 0: the ‖Δq‖ bound in use
 
   std::vector<ConstraintBlock> blocks;
@@ -177,7 +165,6 @@ struct CycleSolver::Impl {
   int max_rows_needed() const;
 
   // -- cycle pieces (all noexcept, allocation-free)
-  void fill_state(const Eigen::Ref<const VecX>& q, ToolState& s) noexcept;
   bool linearize_all(const ToolState& s) noexcept;
   bool build_bounds(const Eigen::Ref<const VecX>& q, bool relax) noexcept;
   double input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const Matrix3X>& Jw,
@@ -217,17 +204,9 @@ struct CycleSolver::Impl {
 };
 
 CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture>> f, CycleConfig c)
-    : model(m), ws(model), fixtures(std::move(f)), cfg(c), solver(1, 0) {
-  check_config(cfg);
+    : model(m), fixtures(std::move(f)), cfg(checked(c)), probe(model, cfg), solver(1, 0) {
   n = model.dof();
   if (n < 1) throw std::invalid_argument("CycleSolver: the robot model '" + model.source() + "' has no moving joint");
-  const int links = static_cast<int>(model.links().size());
-  tip_link = cfg.tip_link < 0 ? links - 1 : cfg.tip_link;
-  if (tip_link >= links)
-    throw std::invalid_argument("CycleConfig.tip_link: expected a link index in [0, " + std::to_string(links - 1) +
-                                "] or -1, got " + std::to_string(cfg.tip_link));
-  tool_axis = cfg.tool_axis / cfg.tool_axis.cwiseAbs().maxCoeff();  // no overflow, no underflow
-  tool_axis.normalize();
   step_norm = cfg.step_norm_max > 0.0 ? cfg.step_norm_max : 0.0;
 
   first_block.assign(fixtures.size() + 1, 0);
@@ -255,7 +234,7 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
     const double lo = model.lower_limits()[k], hi = model.upper_limits()[k];
     q0[k] = std::isfinite(lo) && std::isfinite(hi) ? std::clamp(0.0, lo, hi) : 0.0;
   }
-  fill_state(q0, s);
+  probe.probe(q0, s);
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const Fixture& fx = *fixtures[i];
     const int b0 = first_block[i], count = first_block[i + 1] - b0;
@@ -305,7 +284,7 @@ CycleSolver::Impl::Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture
     ns.max_evaluations = cfg.nlopt_max_evaluations;
     ns.xtol_rel = cfg.nlopt_xtol_rel;
     ns.constraint_tolerance = 1e-12;
-    ns.feasibility_tolerance = 1e-10;
+    ns.feasibility_tolerance = kSqpFeasibilitySlack;
     sqp = std::make_unique<NloptSqp>(n, rows, max_norms, ns);
     nl.reserve(n, rows);
     NormConstraint proto;
@@ -336,15 +315,6 @@ int CycleSolver::Impl::max_rows_needed() const {
     total += cfg.exact_max_rounds + 4;
   }
   return static_cast<int>(std::min<long>(total, 1'000'000));
-}
-
-void CycleSolver::Impl::fill_state(const Eigen::Ref<const VecX>& q, ToolState& s) noexcept {
-  forward_kinematics(model, ws, q);
-  const Pose& pose = ws.link_pose(tip_link);
-  s.tip = pose * cfg.tip_point;
-  s.rotation = pose.linear();
-  s.axis = s.rotation * tool_axis;
-  point_jacobian(model, ws, tip_link, cfg.tip_point, s.jacobian);
 }
 
 bool CycleSolver::Impl::linearize_all(const ToolState& s) noexcept {
@@ -534,29 +504,19 @@ void CycleSolver::Impl::plan_blocks(double slack, bool hold_gauge) noexcept {
           outside = na > r * (1.0 + cfg.exact_tolerance) + tol + slack;
           near_outside = near_outside || na > r * (1.0 + cfg.exact_tolerance) + tol;
         }
-        if (outside) {
-          p.recovering = true;
-          p.treat = Treat::cuts;
-          p.r_eff = std::max(p.r_target, na - rec);
-          p.r_rows = p.r_eff;
-          p.allowance = p.r_eff * cfg.exact_tolerance;
-        } else if (facets && blk.shape == BlockShape::shell && cfg.shell_band) {
-          p.treat = Treat::band;  // ûᵀ(a + BΔq) ≤ r: the paper's tangent-plane band (Eq. 15)
-          p.r_eff = r;
-          p.r_rows = r;
-          p.allowance = 0.0;
-        } else if (facets) {
-          p.treat = Treat::facets;
-          p.r_eff = r;
-          p.r_rows = hold_gauge ? std::max(r_rows, gauge) : r_rows;
-          gauge_held = gauge_held || p.r_rows > r_rows;
-          p.allowance = blk.conservative ? 0.0 : r / cos_t - r;
-        } else {
-          p.treat = Treat::cuts;
-          p.r_eff = r;
-          p.r_rows = r;
-          p.allowance = r * cfg.exact_tolerance;
+        p.treat = form_in_use(blk, cfg, outside);
+        p.recovering = outside;
+        switch (p.treat) {
+          case BlockForm::cuts: p.r_eff = outside ? std::max(p.r_target, na - rec) : r; break;
+          case BlockForm::facets:
+            p.r_eff = r;
+            p.r_rows = hold_gauge ? std::max(r_rows, gauge) : r_rows;
+            gauge_held = gauge_held || p.r_rows > r_rows;
+            break;
+          default: p.r_eff = r; break;
         }
+        if (p.treat != BlockForm::facets) p.r_rows = p.r_eff;
+        p.allowance = block_allowance(p.treat, p.r_eff, blk, cfg);
         if (blk.shape == BlockShape::shell) {
           const double inner = std::max(blk.inner, 0.0);
           if (na > 0.0) {
@@ -579,7 +539,7 @@ void CycleSolver::Impl::plan_blocks(double slack, bool hold_gauge) noexcept {
       case BlockShape::slab: {
         const double m0 = blk.shape == BlockShape::slab ? std::abs(blk.a[0]) : blk.a[0];
         p.metric0 = m0;
-        p.treat = Treat::scalar;
+        p.treat = BlockForm::scalar;
         p.r_target = r;
         near_outside = near_outside || m0 > r + tol;
         if (m0 > r + tol + slack) {
@@ -618,7 +578,7 @@ bool CycleSolver::Impl::append_row(QpProblem& pb, const RowTag& tag) noexcept {
     if (tag.kind == RowKind::inner) {
       d = -p.u;  // −ûᵀ(a + BΔq) ≤ −inner
       beta = -p.inner_eff;
-    } else if (p.treat == Treat::band) {
+    } else if (p.treat == BlockForm::band) {
       d = p.u;
       beta = p.r_eff;
     } else if (tag.facet >= 0) {
@@ -654,7 +614,7 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
     RowTag tag;
     tag.block = b;
     switch (p.treat) {
-      case Treat::facets: {
+      case BlockForm::facets: {
         const auto& N = blk.facets->directions;
         std::uint8_t* used = facet_used.data() + p.facet_offset;
         double worst = tol;
@@ -678,7 +638,7 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
         }
         break;
       }
-      case Treat::cuts: {
+      case BlockForm::cuts: {
         const double nv = norm_k(v, k);
         if (nv > p.r_eff * (1.0 + cfg.exact_tolerance) + 10.0 * tol && p.cuts < cfg.exact_max_rounds) {
           tag.kind = RowKind::outer;
@@ -691,7 +651,7 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
         }
         break;
       }
-      case Treat::band: {
+      case BlockForm::band: {
         if (p.u.dot(v) > p.r_eff + tol && !(p.scalar_used & 1u) && p.u.squaredNorm() > 0.0) {
           tag.kind = RowKind::outer;
           tag.facet = -1;
@@ -701,7 +661,7 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
         }
         break;
       }
-      case Treat::scalar: {
+      case BlockForm::scalar: {
         tag.kind = RowKind::outer;
         tag.facet = -1;
         if (v[0] > p.r_eff + tol && !(p.scalar_used & 1u)) {
@@ -717,7 +677,7 @@ int CycleSolver::Impl::separate(QpProblem& pb, const VecX& x) noexcept {
         }
         break;
       }
-      case Treat::none: break;
+      case BlockForm::none: break;
     }
     if (blk.shape == BlockShape::shell && p.inner_eff > 0.0 && !(p.scalar_used & 4u) && p.u.squaredNorm() > 0.0) {
       if (p.u.dot(v) < p.inner_eff - tol) {
@@ -757,17 +717,17 @@ LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept
         if (t.kind == RowKind::inner) {
           ok = p.inner_eff > 0.0 && p.u.squaredNorm() > 0.0 && !(p.scalar_used & 4u);
           if (ok) p.scalar_used |= 4u;
-        } else if (p.treat == Treat::facets && t.facet >= 0) {
+        } else if (p.treat == BlockForm::facets && t.facet >= 0) {
           std::uint8_t& used = facet_used[static_cast<std::size_t>(p.facet_offset + t.facet)];
           ok = !used;
           used = 1;
-        } else if (p.treat == Treat::band && t.facet < 0) {
+        } else if (p.treat == BlockForm::band && t.facet < 0) {
           ok = !(p.scalar_used & 1u) && p.u.squaredNorm() > 0.0;
           if (ok) p.scalar_used |= 1u;
-        } else if (p.treat == Treat::cuts && t.facet < 0) {
+        } else if (p.treat == BlockForm::cuts && t.facet < 0) {
           ok = p.cuts < cfg.exact_max_rounds;
           if (ok) ++p.cuts;
-        } else if (p.treat == Treat::scalar && t.facet < 0) {
+        } else if (p.treat == BlockForm::scalar && t.facet < 0) {
           const std::uint8_t bit = t.dir[0] > 0.0 ? 1u : 2u;
           ok = !(p.scalar_used & bit) &&
                (bit == 1u || blocks[static_cast<std::size_t>(t.block)].shape == BlockShape::slab);
@@ -786,7 +746,7 @@ LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept
       RowTag tag;
       tag.block = b;
       tag.kind = RowKind::outer;
-      if (p.treat == Treat::facets) {
+      if (p.treat == BlockForm::facets) {
         for (int j = 0; j < blk.facets->count(); ++j) {
           std::uint8_t& used = facet_used[static_cast<std::size_t>(p.facet_offset + j)];
           if (used) continue;
@@ -794,11 +754,11 @@ LoopOutcome CycleSolver::Impl::run_loop(QpProblem& pb, bool use_memory) noexcept
           if (!append_row(pb, tag)) return LoopOutcome::rows_exhausted;
           used = 1;
         }
-      } else if (p.treat == Treat::band && p.u.squaredNorm() > 0.0 && !(p.scalar_used & 1u)) {
+      } else if (p.treat == BlockForm::band && p.u.squaredNorm() > 0.0 && !(p.scalar_used & 1u)) {
         tag.facet = -1;
         if (!append_row(pb, tag)) return LoopOutcome::rows_exhausted;
         p.scalar_used |= 1u;
-      } else if (p.treat == Treat::scalar) {
+      } else if (p.treat == BlockForm::scalar) {
         tag.facet = -1;
         if (!(p.scalar_used & 1u)) {
           tag.dir = Vec3::UnitX();
@@ -1007,7 +967,7 @@ bool CycleSolver::Impl::recovery_stack() noexcept {
         p.r_eff = p.r_required;
       }
       p.r_rows = p.r_eff;
-      p.allowance = p.r_eff * cfg.exact_tolerance;
+      p.allowance = cut_allowance(p.r_eff, cfg);
     }
     if (p.inner_recovering) {
       const double required = p.inner_required - p.metric0;
@@ -1196,7 +1156,7 @@ CycleStatus CycleSolver::Impl::solve_nonlinear() noexcept {
   for (int b : hard) {
     BlockPlan& p = plan[static_cast<std::size_t>(b)];
     any_recovering = any_recovering || p.recovering || p.inner_recovering;
-    p.allowance += 1e-10;  // SLSQP's feasibility test on the norms
+    p.allowance += solver_slack(cfg.mode);
   }
   res.recovering = any_recovering;
   const bool stage_a = any_recovering && last_used_recovery;
@@ -1315,7 +1275,7 @@ CycleStatus CycleSolver::Impl::verify(const Eigen::Ref<const VecX>& q) noexcept 
     return CycleStatus::verification_failed;
   }
   q_next = q + dq;
-  fill_state(q_next, res.after);
+  probe.probe(q_next, res.after);
   // Hard fixtures: true residual within what the form allows, or not worse than before.
   for (std::size_t f = 0; f < fixtures.size(); ++f) {
     const double t = fixtures[f]->residual(res.after);
@@ -1326,7 +1286,7 @@ CycleStatus CycleSolver::Impl::verify(const Eigen::Ref<const VecX>& q) noexcept 
       allow = std::max(allow, plan[static_cast<std::size_t>(b)].allowance);
     // Accepted: within the threshold (what the form allows + verification and second-order
     // slack), or — for a fixture that was violated beyond it — not worse than before.
-    const double threshold = allow + cfg.verify_tolerance + cfg.second_order_tolerance;
+    const double threshold = acceptance_threshold(allow, cfg);
     const double before = res.residuals_before[f];
     const double limit = std::max(threshold, before);
     if (!std::isfinite(t) || t > limit) {
@@ -1358,7 +1318,7 @@ bool CycleSolver::Impl::tighten(int f, double by) noexcept {
     for (int i = 0; i < count; ++i) {
       const int b = b0 + i;
       BlockPlan& p = plan[static_cast<std::size_t>(b)];
-      if (!p.hard || p.treat == Treat::none) continue;
+      if (!p.hard || p.treat == BlockForm::none) continue;
       const ConstraintBlock& blk = blocks[static_cast<std::size_t>(b)];
       const ConstraintBlock& after = scratch[static_cast<std::size_t>(i)];
       const int k = blk.dim;
@@ -1384,12 +1344,12 @@ bool CycleSolver::Impl::tighten(int f, double by) noexcept {
       } else if (blk.shape == BlockShape::slab) {
         pred = std::abs(v[0]);
         truth = std::abs(after.a[0]);
-      } else if (p.treat == Treat::band) {
+      } else if (p.treat == BlockForm::band) {
         // The band bounds ûᵀv, blind to the radial growth d²/2R of a tangential step d: if
         // that is what failed, this block falls back to its exact form (cutting planes).
         if (pass == 0 && t_norm <= blk.radius) continue;
         const double e2 = std::max(0.0, t_norm - p_norm);
-        p.treat = Treat::cuts;
+        p.treat = BlockForm::cuts;
         p.r_eff = std::max(p.r_eff - e2 - margin, p.inner_eff > 0.0 ? p.inner_eff : 0.0);
         p.r_rows = p.r_eff;
         any = true;
@@ -1401,7 +1361,7 @@ bool CycleSolver::Impl::tighten(int f, double by) noexcept {
       double e = pass < 2 ? truth - pred : 2.0 * by;
       if (!(e > 0.0)) continue;
       double bound = p.r_eff, pred_rows = pred;
-      if (p.treat == Treat::facets) {
+      if (p.treat == BlockForm::facets) {
         bound = p.r_rows;
         pred_rows = -kInf;
         const auto& N = blk.facets->directions;
@@ -1417,7 +1377,7 @@ bool CycleSolver::Impl::tighten(int f, double by) noexcept {
       if (pass > 0 && pred_rows < bound - e - margin) continue;
       const double b_new = std::min(bound, pred_rows) - e - margin;
       if (blk.shape != BlockShape::halfspace && b_new <= 0.0) continue;
-      if (p.treat == Treat::facets) {
+      if (p.treat == BlockForm::facets) {
         p.r_eff = p.r_rows > 0.0 ? p.r_eff * (b_new / p.r_rows) : b_new;
         p.r_rows = b_new;
       } else {
@@ -1460,7 +1420,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     res.solve_time_s = 0.0;
     return res;
   }
-  fill_state(q, res.before);
+  probe.probe(q, res.before);
   for (std::size_t f = 0; f < fixtures.size(); ++f) res.residuals_before[f] = fixtures[f]->residual(res.before);
   if (!linearize_all(res.before)) {
     hold(CycleStatus::invalid_input);

@@ -12,7 +12,9 @@
 #include "vfix/fixtures/fixtures.hpp"
 #include "vfix/kinematics/kinematics.hpp"
 #include "vfix/kinematics/urdf.hpp"
+#include "vfix/problem/allowance.hpp"
 #include "vfix/problem/cycle_solver.hpp"
+#include "vfix/problem/tool_probe.hpp"
 
 namespace vfix::ptest {
 
@@ -114,18 +116,11 @@ inline VecX random_q(std::mt19937_64& rng, const RobotModel& m, double margin = 
   return q;
 }
 
-/// Tool state at q for the chain's tip link (tip point at its origin, axis = its z).
+/// Tool state at q for the chain's tip link (tip point at its origin, axis = its z), by the
+/// cycle's own probe.
 inline ToolState state_at(const RobotModel& m, const VecX& q) {
-  KinematicsWorkspace ws(m);
-  forward_kinematics(m, ws, q);
-  const int link = static_cast<int>(m.links().size()) - 1;
-  ToolState s(m.dof());
-  const Pose& pose = ws.link_pose(link);
-  s.tip = pose.translation();
-  s.rotation = pose.linear();
-  s.axis = s.rotation.col(2);
-  point_jacobian(m, ws, link, Vec3::Zero(), s.jacobian);
-  return s;
+  ToolProbe probe(m, CycleConfig{});
+  return probe.at(q);
 }
 
 enum class Prim { dot, direction, line, spin, plane_below, plane_on, sphere_inside, sphere_surface, rcm_cone, port_rcm };
@@ -257,28 +252,30 @@ inline std::unique_ptr<Fixture> make_fixture(const Geometry& g, FixtureOptions o
 /// of the ball that is polyhedral, θ the facet set's coverage angle), or the cutting planes'
 /// relative tolerance; plus the verification slack (verify + second-order tolerances).
 inline double allowance(const Geometry& g, const Fixture& f, SolveMode mode, const CycleConfig& c) {
-  // SLSQP's feasibility test (1e-10) is the nonlinear form's own tolerance.
-  const double slack = c.verify_tolerance + c.second_order_tolerance + (mode == SolveMode::nonlinear ? 1e-10 : 0.0);
+  // The rule is the library's (vfix/problem/allowance.hpp); the radius it is applied to comes
+  // from the test's own geometry, not from the fixture's blocks, so a fixture that states the
+  // wrong radius is caught.
   auto poly = [&](double r, const FacetSet& fs) {
-    if (mode != SolveMode::linear || f.options().form != FixtureForm::linear) return r * c.exact_tolerance;
-    if (f.options().conservative) return 0.0;
-    return r / std::cos(fs.coverage_angle) - r;
+    if (mode != SolveMode::linear || f.options().form != FixtureForm::linear) return cut_allowance(r, c);
+    return facet_allowance(r, fs.coverage_angle, f.options().conservative);
   };
+  double form = 0.0;
   switch (g.prim) {
-    case Prim::dot: return poly(g.eps, static_cast<const DotFixture&>(f).facets()) + slack;
-    case Prim::direction: return poly(g.eps, static_cast<const DirectionFixture&>(f).facets()) + slack;
-    case Prim::line: return poly(g.eps, static_cast<const LineFixture&>(f).facets()) + slack;
-    case Prim::port_rcm: return poly(g.eps, static_cast<const PortRcmFixture&>(f).facets()) + slack;
-    case Prim::sphere_inside: return poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets()) + slack;
+    case Prim::dot: form = poly(g.eps, static_cast<const DotFixture&>(f).facets()); break;
+    case Prim::direction: form = poly(g.eps, static_cast<const DirectionFixture&>(f).facets()); break;
+    case Prim::line: form = poly(g.eps, static_cast<const LineFixture&>(f).facets()); break;
+    case Prim::port_rcm: form = poly(g.eps, static_cast<const PortRcmFixture&>(f).facets()); break;
+    case Prim::sphere_inside: form = poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets()); break;
     case Prim::sphere_surface:  // linear mode: the tangent band (CycleConfig::shell_band), exact to 2nd order
-      if (mode == SolveMode::linear && c.shell_band) return slack;
-      return poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets()) + slack;
-    case Prim::rcm_cone: return poly(g.eps, static_cast<const RcmConeFixture&>(f).facets()) + slack;
+      if (!(mode == SolveMode::linear && c.shell_band))
+        form = poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets());
+      break;
+    case Prim::rcm_cone: form = poly(g.eps, static_cast<const RcmConeFixture&>(f).facets()); break;
     case Prim::spin:
     case Prim::plane_below:
-    case Prim::plane_on: return slack;
+    case Prim::plane_on: break;
   }
-  return slack;
+  return acceptance_threshold(form + solver_slack(mode), c);
 }
 
 inline std::vector<std::unique_ptr<Fixture>> list(std::unique_ptr<Fixture> a) {
