@@ -30,6 +30,7 @@ def main():
         pick = [(i, hn.index(c)) for i, c in enumerate(ho) if c not in TIMING]
         rows = numbers = differing = 0
         worst = 0.0
+        columns_differing = set()
         for line, (ro, rn) in enumerate(zip(old, new), start=2):
             rows += 1
             for i, j in pick:
@@ -44,6 +45,7 @@ def main():
                     return 1
                 numbers += 1
                 differing += 1
+                columns_differing.add(ho[i])
                 d = abs(x - y) / max(1.0, abs(x)) if math.isfinite(x) and math.isfinite(y) else math.inf
                 worst = max(worst, d)
                 if d > args.tol:
@@ -54,7 +56,8 @@ def main():
             return 1
     extra = [c for c in hn if c not in ho]
     print(f"{args.new}: {rows} rows, {numbers} cells compared ({', '.join(sorted(TIMING))} skipped), "
-          f"{differing} not identical, largest relative difference {worst:.3g}; new columns: {extra}")
+          f"{differing} not identical (in {sorted(columns_differing)}), largest relative difference {worst:.3g}; "
+          f"new columns: {extra}")
     return 0
 
 

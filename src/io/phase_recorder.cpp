@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "allowance_rule.hpp"
+#include "vfix/problem/allowance.hpp"
 
 namespace vfix::detail {
 namespace {
@@ -43,8 +43,9 @@ double detrended_rms(const std::vector<Vec3>& x) {
 }
 
 PhaseRecorder::PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, const OperatorInputGenerator& input,
-                             const ToolState& start, std::vector<int> columns, double slack)
-    : solver_(solver), input_(input), columns_(std::move(columns)), slack_(slack) {
+                             const ToolState& start, std::vector<int> columns)
+    : solver_(solver), input_(input), columns_(std::move(columns)),
+      slack_(acceptance_threshold(0.0, solver.config())) {
   report_.name = phase.name;
   report_.cycles = phase.cycles;
   report_.has_tremor = input.has_tremor();
@@ -57,10 +58,10 @@ PhaseRecorder::PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, 
     f.label = spec.options.label;
     f.type = spec.type;
     f.hard = spec.options.role == FixtureRole::hard;
-    f.allowance = form_allowance(solver.fixture(i), start, solver.config(), solver.model().dof());
+    f.allowance = fixture_allowance(solver.fixture(i), start, solver.config());
     f.max_residual = -std::numeric_limits<double>::infinity();
     f.initial_residual = solver.fixture(i).residual(start);
-    f.violated_at_start = f.initial_residual > f.allowance + slack_;
+    f.violated_at_start = f.initial_residual > acceptance_threshold(f.allowance, solver.config());
     before_[static_cast<std::size_t>(i)] = f.initial_residual;
     report_.fixtures.push_back(std::move(f));
   }
@@ -82,7 +83,7 @@ const std::string& PhaseRecorder::record(const CycleTelemetry& tel, const ToolSt
     f.final_residual = r;
     // A hard fixture is broken when it is violated beyond what its form allows and the
     // cycle let the violation grow (a violated fixture being brought back is recovering).
-    if (f.hard && r > f.allowance + slack_ && r > before_[i] + slack_) violated = true;
+    if (f.hard && r > acceptance_threshold(f.allowance, solver_.config()) && r > before_[i] + slack_) violated = true;
     before_[i] = r;
     const auto col = static_cast<std::size_t>(columns_[i]);
     residuals[col] = r;

@@ -19,9 +19,8 @@ namespace vfix::detail {
 class PhaseRecorder {
  public:
   /// @param columns per fixture of the phase, its residual column of the trajectory
-  /// @param slack the cycle's verification slack [m or rad], added to every allowance
   PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, const OperatorInputGenerator& input,
-                const ToolState& start, std::vector<int> columns, double slack);
+                const ToolState& start, std::vector<int> columns);
 
   /// After a cycle: `after` is the tool state at the row's joints. Fills the row's residual
   /// cells (`residuals`, `active`, sized to every label) and returns the conflict text.
@@ -38,7 +37,7 @@ class PhaseRecorder {
   PhaseReport report_;
   std::vector<int> columns_;
   std::vector<double> before_;   // each fixture's residual before the cycle
-  double slack_;
+  double slack_;                 // the verification's slack: what "larger than before" must exceed
   std::array<std::int64_t, 16> status_counts_{};
   std::string conflict_;
   std::vector<int> sorted_;

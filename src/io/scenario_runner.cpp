@@ -9,10 +9,10 @@
 #include <memory>
 #include <optional>
 
-#include "allowance_rule.hpp"
 #include "phase_recorder.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
 #include "vfix/io/scenario_checks.hpp"
+#include "vfix/problem/tool_probe.hpp"
 
 namespace vfix {
 namespace {
@@ -107,8 +107,7 @@ class PhaseLoop {
   PhaseLoop(const Scenario& s, RunSetup& setup, const RunOptions& options, std::chrono::steady_clock::time_point t0)
       : s_(s), setup_(setup), options_(options), t0_(t0), probe_(setup.model, setup.config),
         residuals_(setup.layout.fixture_labels.size()), active_(setup.layout.fixture_labels.size()),
-        q_row_(setup.q0), total_(s.total_cycles()), progress_step_(std::max<std::int64_t>(1, total_ / kProgressSteps)),
-        slack_(setup.config.verify_tolerance + setup.config.second_order_tolerance) {}
+        q_row_(setup.q0), total_(s.total_cycles()), progress_step_(std::max<std::int64_t>(1, total_ / kProgressSteps)) {}
 
   std::vector<PhaseReport> run() {
     std::vector<PhaseReport> phases;
@@ -119,7 +118,7 @@ class PhaseLoop {
       if (p > 0) ctl.set_cycle_solver(&setup_.solvers[p]);
       OperatorInputGenerator& input = setup_.inputs[p];
       input.start(current);
-      detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p], slack_);
+      detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p]);
       for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k) cycle(s_.phases[p], input, recorder, current);
       phases.push_back(recorder.finish());
     }
@@ -176,14 +175,13 @@ class PhaseLoop {
   RunSetup& setup_;
   const RunOptions& options_;
   std::chrono::steady_clock::time_point t0_;
-  detail::ToolStateProbe probe_;
+  ToolProbe probe_;
   std::vector<double> residuals_;
   std::vector<std::uint8_t> active_;
   VecX q_row_;
   std::int64_t cycle_ = 0;
   std::int64_t total_;
   std::int64_t progress_step_;
-  double slack_;
 };
 
 TimingStats in_microseconds(TimingStats s) {
