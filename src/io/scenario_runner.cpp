@@ -59,7 +59,7 @@ void check_units(const Scenario& s, const RobotModel& model, const RunOptions& o
                  std::vector<std::string>& warnings) {
   warnings = unit_slip_warnings(s, model);
   if (options.strict_units && !warnings.empty())
-    throw ScenarioError(warnings.front() + " (an error with --strict)");
+    throw ScenarioError(warnings.front() + " (unit slips are errors in strict mode)");
   if (options.warning)
     for (const auto& w : warnings) options.warning(w);
 }
