@@ -73,7 +73,9 @@ void parse_record(std::string& text, More&& more, std::vector<std::string>& fiel
 }  // namespace
 
 bool csv_needs_quotes(std::string_view field) noexcept {
-  return field.find_first_of(",\"\r\n") != std::string_view::npos;
+  // Leading and trailing blanks too: CsvReader trims them from unquoted fields.
+  const bool padded = !field.empty() && (is_blank(field.front()) || is_blank(field.back()));
+  return padded || field.find_first_of(",\"\r\n") != std::string_view::npos;
 }
 
 void append_csv_field(std::string& out, std::string_view field) {

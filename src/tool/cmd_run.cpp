@@ -113,9 +113,9 @@ int cmd_run(const ArgList& args) {
   std::optional<CsvTrajectorySink> csv;
   bool progress_drawn = false;
   const RunOptions options = run_options(a, csv, progress_drawn);
+  const RunReport report = run_scenario(s, options);
   if (!csv && !a.flag("quiet") && !a.flag("json"))
     std::fprintf(stderr, "vfix run: note: no --out given, the trajectory is not written\n");
-  const RunReport report = run_scenario(s, options);
   if (progress_drawn) {
     draw_progress({report.cycles, report.cycles, "done", report.wall_s});
     std::fputc('\n', stderr);

@@ -16,7 +16,8 @@ TEST_CASE("csv: a field is quoted exactly when it holds a comma, a quote, CR or 
   const std::pair<std::string, std::string> cases[] = {
       {"plain", "plain"},          {"sp ace", "sp ace"},           {"el,bow", "\"el,bow\""},
       {"qu\"ote", "\"qu\"\"ote\""}, {"two\nlines", "\"two\nlines\""}, {"cr\r", "\"cr\r\""},
-      {"", ""},                    {"j\xc3\xa4", "j\xc3\xa4"},      {"<b>&", "<b>&"}};
+      {"", ""},                    {"j\xc3\xa4", "j\xc3\xa4"},      {"<b>&", "<b>&"},
+      {" lead", "\" lead\""},        {"trail\t", "\"trail\t\""},     {"in side", "in side"}};
   for (const auto& [field, written] : cases) {
     std::string out;
     vfix::append_csv_field(out, field);
@@ -36,9 +37,7 @@ TEST_CASE("csv: what the writer writes the reader reads back, field for field") 
   std::vector<std::string> got;
   REQUIRE(reader.next(got));
   CHECK(reader.line() == 3);
-  std::vector<std::string> expected = fields;
-  expected[4] = "  kept  ";  // spaces inside quotes are data
-  CHECK(got == expected);
+  CHECK(got == fields);  // "  kept  " was quoted, so its spaces are data
   REQUIRE(reader.next(got));
   CHECK(got == std::vector<std::string>{"1", "2"});
   CHECK(reader.line() == 5);  // the quoted line break counted

@@ -170,9 +170,14 @@ std::vector<Case> cases() {
       {kHold, "      kind: circle\n      center: [0, 0, 0]\n      normal: [0, 0, 0]\n      radius: 0.001\n      period: 1\n",
        "phases[0].input.normal: expected a non-zero direction, got [0, 0, 0]"},
       // files
-      {"  urdf: " + urdf() + "\n", "  urdf: no_such_robot.urdf\n", "robot.urdf: file not found:"},
+      {"  urdf: " + urdf() + "\n", "  urdf: no_such_robot.urdf\n",
+       "robot.urdf: file not found: 'no_such_robot.urdf' (resolved against the scenario's folder: '" +
+           vfix::test::temp_dir().string() + "/no_such_robot.urdf')"},
       {"  tip: tool_tip\n", "  tip: no_such_link\n", "robot: "},
-      {kHold, "      kind: file\n      path: no_such_input.csv\n", "phases[0].input.path: "},
+      {kHold, "      kind: file\n      path: ../no_such_input.csv\n",
+       "phases[0].input.path: file not found: '../no_such_input.csv' (resolved against the scenario's folder: '" +
+           vfix::test::temp_dir().parent_path().string() + "/no_such_input.csv')"},
+      {kHold, "      kind: file\n      path: /no/such_input.csv\n", "phases[0].input.path: file not found: '/no/such_input.csv'"},
       // a model that fails validation names the joint
       {"  urdf: " + urdf() + "\n  tip: tool_tip\n  q0: {j4: -0.1}\n",
        "  urdf: " + std::string(VFIX_SOURCE_DIR) + "/tests/data/urdf/lower_above_upper.urdf\n  tip: forearm\n",

@@ -210,3 +210,18 @@ TEST_CASE("scenario parser: seeded mutations are parsed or refused with a Scenar
   CHECK(refused > n / 4);  // the mutations do break files
   CHECK(parsed + refused == n);
 }
+
+TEST_CASE("scenario: control.solver takes the C++ names and the first spellings as aliases") {
+  const std::pair<const char*, vfix::SolveMode> names[] = {
+      {"linear", vfix::SolveMode::linear}, {"qp", vfix::SolveMode::linear},
+      {"nonlinear", vfix::SolveMode::nonlinear}, {"nlopt", vfix::SolveMode::nonlinear},
+      {"exact", vfix::SolveMode::exact}};
+  for (const auto& [name, mode] : names) {
+    INFO(name);
+    const vfix::Scenario s = vfix::parse_scenario("vfix_scenario: 1\nrobot: {urdf: " + urdf() +
+                                                      ", tip: tool_tip}\ncontrol: {solver: " + name +
+                                                      "}\nphases: [{name: a, duration: 1}]\n",
+                                                  "s.yaml", "/tmp");
+    CHECK(s.control.solver == mode);
+  }
+}

@@ -2,7 +2,7 @@
 /// @file
 /// CSV as RFC 4180 writes it: fields separated by ',', records by '\n'; a field that holds a
 /// comma, a double quote, CR or LF is written in double quotes with each inner quote doubled
-/// (`el,bow` → `"el,bow"`, `a"b` → `"a""b"`). Every CSV that vfix writes goes through
+/// (`el,bow` → `"el,bow"`, `a"b` → `"a""b"`); so is a field with leading or trailing blanks. Every CSV that vfix writes goes through
 /// CsvWriter, every CSV it reads through CsvReader, so that names from a URDF (any XML
 /// attribute value) reach every output intact. Not real-time: both allocate.
 
@@ -15,7 +15,8 @@
 
 namespace vfix {
 
-/// True if `field` must be quoted (it holds ',', '"', CR or LF).
+/// True if `field` must be quoted: it holds ',', '"', CR or LF, or starts or ends with a
+/// space or tab (which the reader trims from unquoted fields).
 bool csv_needs_quotes(std::string_view field) noexcept;
 /// Appends `field` to `out`, quoted when it needs it.
 void append_csv_field(std::string& out, std::string_view field);

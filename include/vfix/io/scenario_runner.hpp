@@ -49,7 +49,8 @@ struct RunOptions {
   std::vector<TrajectorySink*> sinks;
   /// Hand every N-th cycle to the sinks (cycles 0, N, 2N, …), ≥ 1. The report covers all.
   std::int64_t every = 1;
-  /// Called about 200 times over the run, and once at the end. May be empty.
+  /// Called every ⌊total/200⌋ cycles (200 to 400 times over the run) and once at the end.
+  /// May be empty.
   std::function<void(const RunProgress&)> progress;
   /// Called once per unit-slip warning (unit_slip_warnings() in scenario_checks.hpp) before
   /// the first cycle. May be empty.
