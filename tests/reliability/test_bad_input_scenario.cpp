@@ -133,7 +133,7 @@ TEST_CASE("bad input, scenario: paths that are not scenario files") {
   }
 }
 
-TEST_CASE("bad input, scenario: increments CSV edge cases name the line") {
+TEST_CASE("bad input, scenario: input CSV edge cases (increments, quoting, timestamped poses) name the line") {
   namespace fs = std::filesystem;
   const fs::path dir = rel_test::temp_dir();
   struct CsvCase {
@@ -151,6 +151,14 @@ TEST_CASE("bad input, scenario: increments CSV edge cases name the line") {
       {"trailing garbage", "dx,dy,dz,rx,ry,rz\n0,0,0.1abc,0,0,0\n", "line 2"},
       {"unknown column", "dx,dy,dz,rx,ry,rw\n", "line 1"},
       {"binary", std::string("\0\1\2\3", 4), "line 1"},
+      {"quote never closed", "dx,dy,dz,rx,ry,rz\n0,0,\"0,0,0,0\n", "line 2: a quoted field is never closed"},
+      {"quote inside a field", "dx,dy,dz,rx,ry,rz\n0,0,1\"2,0,0,0\n", "line 2: a double quote inside"},
+      {"text after a quote", "dx,dy,dz,rx,ry,rz\n0,0,\"1\"2,0,0,0\n", "line 2: text after the closing quote"},
+      {"poses: time going back", "t,x,y,z\n0,0,0,0\n0.1,0,0,0\n0.05,0,0,0\n", "line 4, column 't'"},
+      {"poses: one sample", "t,x,y,z\n0,0,0,0\n", "at least one control cycle"},
+      {"poses: NaN time", "t,x,y,z\nnan,0,0,0\n", "line 2, column 't'"},
+      {"poses: missing z", "t,x,y\n0,0,0\n1,0,0\n", "no column 'z'"},
+      {"poses and increments mixed", "t,x,y,z,dx\n0,0,0,0,0\n", "got 'dx'"},
   };
   int i = 0;
   for (const CsvCase& c : cases) {
@@ -158,7 +166,7 @@ TEST_CASE("bad input, scenario: increments CSV edge cases name the line") {
     const fs::path p = dir / (rel_test::numbered("inc", i++) + ".csv");
     std::ofstream(p, std::ios::binary) << c.text;
     try {
-      const Matrix6X m = load_increments_csv(p.string());
+      const Matrix6X m = load_input_csv(p.string(), 1e-3);
       if (!c.expected.empty()) FAIL_CHECK("accepted, " << m.cols() << " rows");
       CHECK(m.allFinite());
     } catch (const std::invalid_argument& e) {

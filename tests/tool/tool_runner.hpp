@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "vfix/io/csv.hpp"
+
 namespace vfix::test {
 
 struct ToolRun {
@@ -69,17 +71,7 @@ inline ToolRun run_tool(std::initializer_list<std::string> args) {
   return r;
 }
 
-/// Splits a CSV line (no quoting: vfix writes none).
-inline std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
+/// Splits one CSV record of vfix's output (RFC 4180: quoted fields allowed).
+inline std::vector<std::string> split_csv(const std::string& line) { return vfix::split_csv_record(line); }
 
 }  // namespace vfix::test
