@@ -20,7 +20,6 @@
 /// Not real-time as a whole (setup, sinks and bookkeeping allocate); the control cycles it
 /// drives are.
 
-#include <array>
 #include <cstdint>
 #include <functional>
 #include <map>
