@@ -40,3 +40,8 @@
 #include "vfix/hardware/driver.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
 #include "vfix/io/scenario.hpp"
+#include "vfix/io/csv.hpp"
+#include "vfix/io/run_report_json.hpp"
+#include "vfix/io/scenario_checks.hpp"
+#include "vfix/io/scenario_runner.hpp"
+#include "vfix/io/trajectory.hpp"
