@@ -6,6 +6,7 @@ option(VFIX_BUILD_TESTS "Build the Catch2 tests" ${PROJECT_IS_TOP_LEVEL})
 option(VFIX_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(VFIX_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(VFIX_BUILD_TOOL "Build the vfix command-line tool" ON)
+option(VFIX_PYTHON "Build the Python bindings (python/; skipped when pybind11 or numpy is missing)" ON)
 option(VFIX_WARNINGS_AS_ERRORS "Treat warnings on our own targets as errors" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -58,6 +59,9 @@ if(VFIX_BUILD_EXAMPLES)
 endif()
 if(VFIX_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(VFIX_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # ---- install and package config: find_package(vfix) ----

@@ -1,0 +1,45 @@
+#pragma once
+// The Python-side CycleSolver: the C++ solver plus the fixture labels (the keys of the result
+// dictionaries), shared with the Controller binding.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "convert.hpp"
+#include "vfix/problem/cycle_solver.hpp"
+
+namespace vfix::python {
+
+/// Labels of a solver's fixtures as Python strings, index = fixture index, built once.
+struct FixtureLabels {
+  std::vector<py::object> names;
+  /// Name of a CycleResult::conflicting / failed_fixture entry.
+  py::object name_of(int index) const;
+  /// {label: value} of one value per fixture.
+  py::dict dict_of(const std::vector<double>& values) const;
+};
+
+class PyCycleSolver {
+ public:
+  PyCycleSolver(const RobotModel& robot, const py::handle& fixtures, const CycleConfig& config);
+
+  CycleSolver& solver() noexcept { return solver_; }
+  const std::shared_ptr<const FixtureLabels>& labels() const noexcept { return labels_; }
+
+ private:
+  CycleSolver solver_;
+  std::shared_ptr<const FixtureLabels> labels_;
+};
+
+/// What Python sees of one cycle: a copy of the CycleResult (the solver reuses its own).
+struct PyCycleResult {
+  CycleResult result;
+  double cycle_time_s = 0.0;
+  std::shared_ptr<const FixtureLabels> labels;
+};
+
+/// Operator input from optional `linear` / `angular` (None: zero). NaN passes through: the
+/// cycle answers invalid_input.
+OperatorInput operator_input(py::handle linear, py::handle angular);
+
+}  // namespace vfix::python
