@@ -13,10 +13,10 @@ namespace vfix::python {
 namespace {
 
 /// Keyword arguments shared by every fixture type, in the scenario's spelling.
-#define VFIX_COMMON_ARGS                                                                       \
-  py::arg("epsilon"), py::kw_only(), py::arg("label") = py::none(), py::arg("form") = "linear", \
-      py::arg("role") = "hard", py::arg("weight") = 1.0, py::arg("facets") = py::none(),        \
-      py::arg("conservative") = false, py::arg("recovery_step") = 0.0
+#define VFIX_OPTION_ARGS                                                                       \
+  py::arg("label") = py::none(), py::arg("form") = "linear", py::arg("role") = "hard", py::arg("weight") = 1.0, \
+      py::arg("facets") = py::none(), py::arg("conservative") = false, py::arg("recovery_step") = 0.0
+#define VFIX_COMMON_ARGS py::arg("epsilon"), py::kw_only(), VFIX_OPTION_ARGS
 
 /// facets = [n, m] (facet_dim 3), [n] (facet_dim 2), refused for the linear types (0).
 void read_facets(FixtureOptions& o, const std::string& type, int facet_dim, py::handle facets) {
@@ -61,7 +61,12 @@ template <class F>
 FixtureClass<F> fixture_class(py::module_& m, const char* name, int facet_dim, const char* doc) {
   FixtureClass<F> c(m, name, doc);
   c.def_property_readonly("epsilon", &F::epsilon);
-  if (facet_dim > 0) c.def_property_readonly("facets", [facet_dim](const F& f) { return facets_of(f, facet_dim); });
+  if constexpr (requires(const F& f) { f.facets(); }) {
+    c.def_property_readonly("facets", [facet_dim](const F& f) { return facets_of(f, facet_dim); });
+    c.def_property_readonly("coverage_angle", [](const F& f) { return f.facets().coverage_angle; },
+                            "largest angle between a direction and its nearest facet normal [rad]: the linear "
+                            "form admits up to epsilon / cos(coverage_angle)");
+  }
   return c;
 }
 
@@ -124,7 +129,7 @@ void bind_fixtures(py::module_& m) {
       .def_property_readonly("direction", [](const SpinFixture& f) { return Vec3(f.direction()); });
 
   fixture_class<PlaneFixture>(m, "Plane", 0, "Plane VF (Eq. 13): side 'below' (normal points to the forbidden side) or 'on'")
-      .def(py::init([](py::handle point, py::handle normal, py::handle side, py::handle eps, py::handle label,
+      .def(py::init([](py::handle point, py::handle normal, py::handle eps, py::handle side, py::handle label,
                        py::handle form, py::handle role, py::handle weight, py::handle facets, py::handle cons,
                        py::handle rec) {
              const FixtureOptions o = options("plane", 0, label, form, role, weight, facets, cons, rec);
@@ -132,14 +137,15 @@ void bind_fixtures(py::module_& m) {
              return std::make_shared<PlaneFixture>(to_vec3(point, "plane: point"), to_vec3(normal, "plane: normal"), s,
                                                    to_double(eps, "plane: epsilon"), o);
            }),
-           py::arg("point"), py::arg("normal"), py::arg("side") = "below", VFIX_COMMON_ARGS)
+           py::arg("point"), py::arg("normal"), py::arg("epsilon"), py::kw_only(), py::arg("side") = "below",
+           VFIX_OPTION_ARGS)
       .def_property_readonly("point", [](const PlaneFixture& f) { return Vec3(f.point()); })
       .def_property_readonly("normal", [](const PlaneFixture& f) { return Vec3(f.normal()); })
       .def_property_readonly("side", [](const PlaneFixture& f) { return f.side() == PlaneSide::below ? "below" : "on"; });
 
   fixture_class<SphereFixture>(m, "Sphere", 3,
                                "Sphere VF (Eqs. 14-15): mode 'inside' the ball of radius - offset, or on its 'surface'")
-      .def(py::init([](py::handle center, py::handle radius, py::handle mode, py::handle offset, py::handle eps,
+      .def(py::init([](py::handle center, py::handle radius, py::handle eps, py::handle mode, py::handle offset,
                        py::handle label, py::handle form, py::handle role, py::handle weight, py::handle facets,
                        py::handle cons, py::handle rec) {
              const FixtureOptions o = options("sphere", 3, label, form, role, weight, facets, cons, rec);
@@ -149,7 +155,8 @@ void bind_fixtures(py::module_& m) {
                                                     md, to_double(offset, "sphere: offset"),
                                                     to_double(eps, "sphere: epsilon"), o);
            }),
-           py::arg("center"), py::arg("radius"), py::arg("mode") = "inside", py::arg("offset") = 0.0, VFIX_COMMON_ARGS)
+           py::arg("center"), py::arg("radius"), py::arg("epsilon"), py::kw_only(), py::arg("mode") = "inside",
+           py::arg("offset") = 0.0, VFIX_OPTION_ARGS)
       .def_property_readonly("center", [](const SphereFixture& f) { return Vec3(f.center()); })
       .def_property_readonly("radius", &SphereFixture::radius)
       .def_property_readonly("offset", &SphereFixture::offset)
