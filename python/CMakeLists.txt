@@ -71,5 +71,13 @@ if(VFIX_BUILD_TESTS)
   add_test(NAME "python: pytest" COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
            ${PROJECT_SOURCE_DIR}/tests/python WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties("python: pytest" PROPERTIES LABELS python
-    ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};VFIX_TOOL=$<$<TARGET_EXISTS:vfix_tool>:$<TARGET_FILE:vfix_tool>>;VFIX_BUILD_DIR=${PROJECT_BINARY_DIR};MPLBACKEND=Agg")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};VFIX_BUILD_DIR=${PROJECT_BINARY_DIR};MPLBACKEND=Agg;\
+VFIX_TOOL=$<$<TARGET_EXISTS:vfix_tool>:$<TARGET_FILE:vfix_tool>>"
+    TIMEOUT 1200)
+  add_test(NAME "python: install into a prefix and import from there"
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/python_install_test
+      -DPYTHON=${Python3_EXECUTABLE} -DPACKAGE_DIR=${VFIX_PYTHON_INSTALL_DIR} -DDATA_DIR=${CMAKE_INSTALL_DATADIR}/vfix
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+  set_tests_properties("python: install into a prefix and import from there" PROPERTIES LABELS "python;packaging"
+    TIMEOUT 600)
 endif()

@@ -9,6 +9,8 @@ packages=(
   catch2 libyaml-cpp-dev nlohmann-json3-dev libbenchmark-dev
   gnuplot-nox
   locales
+  # Python bindings (python/, docs/python.md) and their tests and plot example.
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 # Fuzzing and sanitizer builds (issue 7) use clang-14 and its runtime.
 if [[ "${VFIX_WITH_FUZZ:-0}" == "1" ]]; then

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "bindings.hpp"
-#include "cycle_solver_py.hpp"
 #include "controller_py.hpp"
+#include "cycle_solver_py.hpp"
 #include "settings_class.hpp"
 #include "vfix/control/controller.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
@@ -14,8 +14,10 @@ namespace vfix::python {
 namespace {
 
 constexpr std::initializer_list<std::pair<const char*, FaultKind>> kFaultKinds = {
-    {"read_error", FaultKind::read_error}, {"write_error", FaultKind::write_error},
-    {"drop", FaultKind::drop}, {"stall", FaultKind::stall}};
+    {"read_error", FaultKind::read_error},
+    {"write_error", FaultKind::write_error},
+    {"drop", FaultKind::drop},
+    {"stall", FaultKind::stall}};
 
 /// faults = [{"at": s, "kind": "stall", "duration": s}, ...], as in the scenario's driver.faults.
 std::vector<FaultEvent> read_faults(py::handle list) {
@@ -70,15 +72,17 @@ void bind_settings(py::module_& m) {
       .real("lag_s", &LoopbackSettings::lag_s, "first-order lag time constant [s]")
       .real("quantization", &LoopbackSettings::quantization, "encoder resolution [m or rad]")
       .real("noise", &LoopbackSettings::noise, "encoder noise standard deviation [m or rad]")
-      .custom("seed", [](const LoopbackSettings& s) { return s.seed; },
-              [](LoopbackSettings& s, py::handle v) {
-                const int seed = to_int(v, "LoopbackSettings.seed");
-                if (seed < 0) fail("LoopbackSettings.seed: expected an integer >= 0, got " + std::to_string(seed));
-                s.seed = static_cast<std::uint64_t>(seed);
-              },
-              "seeds the noise and the random faults")
-      .custom("faults", &faults_list, [](LoopbackSettings& s, py::handle v) { s.faults = read_faults(v); },
-              "scheduled faults: list of {at [s], kind, duration [s]}")
+      .custom(
+          "seed", [](const LoopbackSettings& s) { return s.seed; },
+          [](LoopbackSettings& s, py::handle v) {
+            const int seed = to_int(v, "LoopbackSettings.seed");
+            if (seed < 0) fail("LoopbackSettings.seed: expected an integer >= 0, got " + std::to_string(seed));
+            s.seed = static_cast<std::uint64_t>(seed);
+          },
+          "seeds the noise and the random faults")
+      .custom(
+          "faults", &faults_list, [](LoopbackSettings& s, py::handle v) { s.faults = read_faults(v); },
+          "scheduled faults: list of {at [s], kind, duration [s]}")
       .real("read_error_rate", &LoopbackSettings::read_error_rate, "probability per read of a read_error")
       .real("write_error_rate", &LoopbackSettings::write_error_rate, "probability per write of a write_error")
       .real("drop_rate", &LoopbackSettings::drop_rate, "probability per write of a drop")
@@ -101,19 +105,21 @@ void bind_driver(py::module_& m) {
       .def("cleanup", [ret](HardwareDriver& d) { return ret(d.cleanup()); })
       .def("shutdown", [ret](HardwareDriver& d) { return ret(d.shutdown()); });
 
-  py::class_<LoopbackDriver, HardwareDriver>(m, "LoopbackDriver", "Simulated joints: each command becomes the next state")
+  py::class_<LoopbackDriver, HardwareDriver>(m, "LoopbackDriver",
+                                             "Simulated joints: each command becomes the next state")
       .def(py::init([](const py::handle& initial, const py::object& settings) {
-             return std::make_unique<LoopbackDriver>(to_vector(initial, "initial"),
-                                                     settings.is_none() ? LoopbackSettings{}
-                                                                        : settings.cast<LoopbackSettings>());
+             return std::make_unique<LoopbackDriver>(
+                 to_vector(initial, "initial"),
+                 settings.is_none() ? LoopbackSettings{} : settings.cast<LoopbackSettings>());
            }),
            py::arg("initial"), py::arg("settings") = py::none())
       .def_property_readonly("settings", &LoopbackDriver::settings)
       .def_property_readonly("actual_position", [](const LoopbackDriver& d) { return VecX(d.actual_position()); })
       .def_property_readonly("active_setpoint", [](const LoopbackDriver& d) { return VecX(d.active_setpoint()); })
-      .def("set_actual_position", [](LoopbackDriver& d, const py::handle& q) {
-        d.set_actual_position(to_vector(q, "q", d.dof()));
-      }, py::arg("q"), "displace the joints (pushed by hand)")
+      .def(
+          "set_actual_position",
+          [](LoopbackDriver& d, const py::handle& q) { d.set_actual_position(to_vector(q, "q", d.dof())); },
+          py::arg("q"), "displace the joints (pushed by hand)")
       .def_property_readonly("cycles", &LoopbackDriver::cycles)
       .def_property_readonly("commands_received", &LoopbackDriver::commands_received)
       .def_property_readonly("commands_applied", &LoopbackDriver::commands_applied)
@@ -132,7 +138,6 @@ void bind_driver(py::module_& m) {
 }
 
 }  // namespace
-
 
 void bind_control(py::module_& m) {
   bind_settings(m);

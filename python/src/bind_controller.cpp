@@ -58,17 +58,19 @@ py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, 
   {
     py::gil_scoped_release unlocked;
     Eigen::Index k = 0;
-    c.run(cycles, [&](double) { return input; }, [&](const CycleTelemetry& t) {
-      time[k] = t.time_s;
-      solve[k] = t.solve_time_s;
-      wall[k] = t.cycle_time_s;
-      measured.col(k) = t.measured;
-      command.col(k) = t.command;
-      const auto r = t.residuals();
-      for (Eigen::Index i = 0; i < std::min<Eigen::Index>(nf, static_cast<Eigen::Index>(r.size())); ++i)
-        res(i, k) = r[static_cast<std::size_t>(i)];
-      status[static_cast<std::size_t>(k++)] = t.status;
-    });
+    c.run(
+        cycles, [&](double) { return input; },
+        [&](const CycleTelemetry& t) {
+          time[k] = t.time_s;
+          solve[k] = t.solve_time_s;
+          wall[k] = t.cycle_time_s;
+          measured.col(k) = t.measured;
+          command.col(k) = t.command;
+          const auto r = t.residuals();
+          for (Eigen::Index i = 0; i < std::min<Eigen::Index>(nf, static_cast<Eigen::Index>(r.size())); ++i)
+            res(i, k) = r[static_cast<std::size_t>(i)];
+          status[static_cast<std::size_t>(k++)] = t.status;
+        });
   }
   py::dict out, residuals;
   py::list words;
@@ -127,16 +129,18 @@ void bind_controller_class(py::module_& m) {
       .def("start", [](PyController& c) { c.get().start(); })
       .def("stop", [](PyController& c) { c.get().stop(); })
       .def("reactivate", [](PyController& c) { return c.get().reactivate(); })
-      .def("cycle",
-           [](PyController& c, const py::handle& linear, const py::handle& angular, const py::object& input_time) {
-             const double t = input_time.is_none() ? std::max(c.get().next_cycle_time(), c.clock().now())
-                                                   : to_double(input_time, "input_time");
-             return snapshot(c.get().cycle(operator_input(linear, angular), t), c.labels());
-           },
-           py::kw_only(), py::arg("linear") = py::none(), py::arg("angular") = py::none(),
-           py::arg("input_time") = py::none(),
-           "One cycle with the operator's wanted motion; input_time [s] stamps the input (default: now, fresh)")
-      .def("run", &run, py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(), py::arg("angular") = py::none(),
+      .def(
+          "cycle",
+          [](PyController& c, const py::handle& linear, const py::handle& angular, const py::object& input_time) {
+            const double t = input_time.is_none() ? std::max(c.get().next_cycle_time(), c.clock().now())
+                                                  : to_double(input_time, "input_time");
+            return snapshot(c.get().cycle(operator_input(linear, angular), t), c.labels());
+          },
+          py::kw_only(), py::arg("linear") = py::none(), py::arg("angular") = py::none(),
+          py::arg("input_time") = py::none(),
+          "One cycle with the operator's wanted motion; input_time [s] stamps the input (default: now, fresh)")
+      .def("run", &run, py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(),
+           py::arg("angular") = py::none(),
            "`cycles` cycles with the same input, without the GIL: dict of per-cycle arrays")
       .def_property_readonly("counters", [](PyController& c) { return counters(c.get().counters()); })
       .def_property_readonly("telemetry", [](PyController& c) { return snapshot(c.get().telemetry(), c.labels()); })

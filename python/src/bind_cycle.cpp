@@ -8,6 +8,8 @@
 #include "cycle_solver_py.hpp"
 #include "fixture_clone.hpp"
 #include "settings_class.hpp"
+#include "vfix/problem/allowance.hpp"
+#include "vfix/problem/tool_probe.hpp"
 
 namespace vfix::python {
 namespace {
@@ -19,7 +21,8 @@ std::vector<std::unique_ptr<Fixture>> copy_fixtures(const py::handle& fixtures) 
   std::map<std::string, std::size_t> seen;
   for (const py::handle f : fixtures) {
     const std::string who = "fixtures[" + std::to_string(out.size()) + "]";
-    if (!py::isinstance<Fixture>(f)) fail(who + ": expected a vfix fixture (vfix.Dot, vfix.Sphere, ...), got " + describe(f));
+    if (!py::isinstance<Fixture>(f))
+      fail(who + ": expected a vfix fixture (vfix.Dot, vfix.Sphere, ...), got " + describe(f));
     const Fixture& fx = f.cast<const Fixture&>();
     const auto [it, fresh] = seen.emplace(fx.label(), out.size());
     if (!fresh)
@@ -45,7 +48,8 @@ PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& l
   const double* data = nullptr;
   if (py::isinstance<py::array_t<double>>(q)) {
     const auto a = py::reinterpret_borrow<py::array>(q);
-    if (a.ndim() == 1 && a.shape(0) == n && (a.flags() & py::array::c_style)) data = static_cast<const double*>(a.data());
+    if (a.ndim() == 1 && a.shape(0) == n && (a.flags() & py::array::c_style))
+      data = static_cast<const double*>(a.data());
   }
   if (!data) {
     copy = to_vector(q, "q", n, false);
@@ -59,7 +63,8 @@ PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& l
 }
 
 /// `cycles` cycles on an ideal loopback (q <- q + dq), without the GIL; per-cycle records.
-py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::handle& linear, const py::handle& angular) {
+py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::handle& linear,
+             const py::handle& angular) {
   CycleSolver& s = self.solver();
   const int n = s.model().dof(), nf = s.fixture_count();
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));
@@ -97,19 +102,46 @@ py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::ha
   return out;
 }
 
+/// Index of a fixture by label. @throws naming the label and the labels there are.
+int fixture_index(PyCycleSolver& self, const py::handle& label) {
+  const std::string want = to_string_arg(label, "label");
+  CycleSolver& s = self.solver();
+  std::string known;
+  for (int i = 0; i < s.fixture_count(); ++i) {
+    if (s.fixture(i).label() == want) return i;
+    known += (i ? ", '" : "'") + s.fixture(i).label() + "'";
+  }
+  fail("label: no fixture '" + want + "' in this solver (its fixtures: " + (known.empty() ? "none" : known) + ")");
+}
+
+/// The tool at q as this solver's cycle sees it (its tip link, tip point and tool axis).
+ToolState tool_state(PyCycleSolver& self, const py::handle& q) {
+  CycleSolver& s = self.solver();
+  ToolProbe probe(s.model(), s.config());
+  return probe.at(to_vector(q, "q", s.model().dof()));
+}
+
+/// How far past epsilon the cycle's form lets the fixture end up at q (allowance.hpp).
+double allowance(PyCycleSolver& self, const py::handle& label, const py::handle& q) {
+  CycleSolver& s = self.solver();
+  const int i = fixture_index(self, label);
+  return fixture_allowance(s.fixture(i), tool_state(self, q), s.config());
+}
+
 void bind_config(py::module_& m) {
   SettingsClass<CycleConfig> c(m, "CycleConfig", "Settings of one control cycle (see docs/cycle.md); SI units");
   c.real("dt", &CycleConfig::dt, "cycle period [s]")
-      .custom("mode",
-              [](const CycleConfig& k) {
-                return k.mode == SolveMode::linear ? "linear" : k.mode == SolveMode::exact ? "exact" : "nonlinear";
-              },
-              [](CycleConfig& k, py::handle v) {
-                k.mode = to_choice<SolveMode>(v, "CycleConfig.mode", {{"linear", SolveMode::linear},
-                                                                      {"nonlinear", SolveMode::nonlinear},
-                                                                      {"exact", SolveMode::exact}});
-              },
-              "'linear' (one QP), 'nonlinear' (NLopt SLSQP) or 'exact' (QP + cutting planes)")
+      .custom(
+          "mode",
+          [](const CycleConfig& k) {
+            return k.mode == SolveMode::linear ? "linear" : k.mode == SolveMode::exact ? "exact" : "nonlinear";
+          },
+          [](CycleConfig& k, py::handle v) {
+            k.mode = to_choice<SolveMode>(
+                v, "CycleConfig.mode",
+                {{"linear", SolveMode::linear}, {"nonlinear", SolveMode::nonlinear}, {"exact", SolveMode::exact}});
+          },
+          "'linear' (one QP), 'nonlinear' (NLopt SLSQP) or 'exact' (QP + cutting planes)")
       .real("position_weight", &CycleConfig::position_weight, "c of the tip displacement [1/m^2]")
       .real("orientation_weight", &CycleConfig::orientation_weight, "c of the rotation [1/rad^2]")
       .real("damping", &CycleConfig::damping, "lambda^2 added to the Hessian")
@@ -138,28 +170,38 @@ void bind_config(py::module_& m) {
 
 void bind_result(py::module_& m) {
   py::class_<ToolState>(m, "ToolState", "Tool tip, orientation, shaft axis and tip Jacobian (base frame)")
-      .def_property_readonly("tip", [](const ToolState& s) { return Vec3(s.tip); }, "tip position [m]")
+      .def_property_readonly(
+          "tip", [](const ToolState& s) { return Vec3(s.tip); }, "tip position [m]")
       .def_property_readonly("rotation", [](const ToolState& s) { return Mat3(s.rotation); })
-      .def_property_readonly("axis", [](const ToolState& s) { return Vec3(s.axis); }, "unit shaft direction")
+      .def_property_readonly(
+          "axis", [](const ToolState& s) { return Vec3(s.axis); }, "unit shaft direction")
       .def_property_readonly("jacobian", [](const ToolState& s) { return Matrix6X(s.jacobian); });
 
   using R = PyCycleResult;
   py::class_<R>(m, "CycleResult", "One cycle's outcome (a copy: stays valid after the next step)")
       .def_property_readonly("status", [](const R& r) { return std::string(to_string(r.result.status)); })
       .def_property_readonly("ok", [](const R& r) { return r.result.status == CycleStatus::ok; })
-      .def_property_readonly("dq", [](const R& r) { return VecX(r.result.dq); }, "command increment (zero on hold)")
-      .def_property_readonly("residuals", [](const R& r) { return r.labels->dict_of(r.result.residuals); },
-                             "label -> true residual after the step [m or rad] (<= 0 satisfied)")
-      .def_property_readonly("residuals_before", [](const R& r) { return r.labels->dict_of(r.result.residuals_before); })
-      .def_property_readonly("conflicting", [](const R& r) {
-        py::list l;
-        for (int i : r.result.conflicting) l.append(r.labels->name_of(i));
-        return l;
-      }, "labels of a conflict ('joint_limits', 'step_norm' for the limits)")
-      .def_property_readonly("failed_fixture", [](const R& r) {
-        return r.result.status == CycleStatus::verification_failed ? r.labels->name_of(r.result.failed_fixture)
-                                                                   : py::object(py::none());
-      })
+      .def_property_readonly(
+          "dq", [](const R& r) { return VecX(r.result.dq); }, "command increment (zero on hold)")
+      .def_property_readonly(
+          "residuals", [](const R& r) { return r.labels->dict_of(r.result.residuals); },
+          "label -> true residual after the step [m or rad] (<= 0 satisfied)")
+      .def_property_readonly("residuals_before",
+                             [](const R& r) { return r.labels->dict_of(r.result.residuals_before); })
+      .def_property_readonly(
+          "conflicting",
+          [](const R& r) {
+            py::list l;
+            for (int i : r.result.conflicting) l.append(r.labels->name_of(i));
+            return l;
+          },
+          "labels of a conflict ('joint_limits', 'step_norm' for the limits)")
+      .def_property_readonly("failed_fixture",
+                             [](const R& r) {
+                               return r.result.status == CycleStatus::verification_failed
+                                          ? r.labels->name_of(r.result.failed_fixture)
+                                          : py::object(py::none());
+                             })
       .def_property_readonly("before", [](const R& r) { return r.result.before; })
       .def_property_readonly("after", [](const R& r) { return r.result.after; })
       .def_property_readonly("qp_status", [](const R& r) { return std::string(to_string(r.result.qp_status)); })
@@ -170,8 +212,10 @@ void bind_result(py::module_& m) {
       .def_property_readonly("corrections", [](const R& r) { return r.result.corrections; })
       .def_property_readonly("halvings", [](const R& r) { return r.result.halvings; })
       .def_property_readonly("recovering", [](const R& r) { return r.result.recovering; })
-      .def_property_readonly("solve_time_s", [](const R& r) { return r.result.solve_time_s; }, "solver only [s]")
-      .def_property_readonly("cycle_time_s", [](const R& r) { return r.cycle_time_s; }, "the whole C++ step() [s]")
+      .def_property_readonly(
+          "solve_time_s", [](const R& r) { return r.result.solve_time_s; }, "solver only [s]")
+      .def_property_readonly(
+          "cycle_time_s", [](const R& r) { return r.cycle_time_s; }, "the whole C++ step() [s]")
       .def("__repr__", [](const R& r) { return "<vfix.CycleResult " + std::string(to_string(r.result.status)) + ">"; });
 }
 
@@ -216,6 +260,9 @@ void bind_cycle(py::module_& m) {
            py::arg("angular") = py::none(),
            "`cycles` cycles on an ideal loopback (q <- q + dq) with the same input each cycle, without the GIL: "
            "dict of per-cycle arrays q, tip, axis, status, residuals, solve_time_s, cycle_time_s")
+      .def("tool_state", &tool_state, py::arg("q"), "the tool at q (tip link, tip point, tool axis of the config)")
+      .def("allowance", &allowance, py::arg("label"), py::arg("q"),
+           "how far past epsilon the cycle's form of fixture `label` may end up, satisfied at q [m or rad]")
       .def_property_readonly("dof", [](PyCycleSolver& s) { return s.solver().model().dof(); })
       .def_property_readonly("labels", [](PyCycleSolver& s) { return py::list(py::cast(s.labels()->names)); })
       .def_property_readonly("config", [](PyCycleSolver& s) { return s.solver().config(); });

@@ -13,9 +13,9 @@ namespace vfix::python {
 namespace {
 
 /// Keyword arguments shared by every fixture type, in the scenario's spelling.
-#define VFIX_OPTION_ARGS                                                                       \
+#define VFIX_OPTION_ARGS                                                                                        \
   py::arg("label") = py::none(), py::arg("form") = "linear", py::arg("role") = "hard", py::arg("weight") = 1.0, \
-      py::arg("facets") = py::none(), py::arg("conservative") = false, py::arg("recovery_step") = 0.0
+  py::arg("facets") = py::none(), py::arg("conservative") = false, py::arg("recovery_step") = 0.0
 #define VFIX_COMMON_ARGS py::arg("epsilon"), py::kw_only(), VFIX_OPTION_ARGS
 
 /// facets = [n, m] (facet_dim 3), [n] (facet_dim 2), refused for the linear types (0).
@@ -63,30 +63,31 @@ FixtureClass<F> fixture_class(py::module_& m, const char* name, int facet_dim, c
   c.def_property_readonly("epsilon", &F::epsilon);
   if constexpr (requires(const F& f) { f.facets(); }) {
     c.def_property_readonly("facets", [facet_dim](const F& f) { return facets_of(f, facet_dim); });
-    c.def_property_readonly("coverage_angle", [](const F& f) { return f.facets().coverage_angle; },
-                            "largest angle between a direction and its nearest facet normal [rad]: the linear "
-                            "form admits up to epsilon / cos(coverage_angle)");
+    c.def_property_readonly(
+        "coverage_angle", [](const F& f) { return f.facets().coverage_angle; },
+        "largest angle between a direction and its nearest facet normal [rad]: the linear "
+        "form admits up to epsilon / cos(coverage_angle)");
   }
   return c;
 }
 
-}  // namespace
-
-void bind_fixtures(py::module_& m) {
+void bind_base(py::module_& m) {
   py::class_<Fixture, std::shared_ptr<Fixture>>(m, "Fixture", "Base class of the virtual fixtures")
       .def_property_readonly("type", [](const Fixture& f) { return std::string(f.type_name()); })
       .def_property_readonly("label", [](const Fixture& f) { return name_str(f.label()); })
-      .def_property_readonly("form", [](const Fixture& f) {
-        return f.options().form == FixtureForm::linear ? "linear" : "nonlinear";
-      })
-      .def_property_readonly("role", [](const Fixture& f) { return f.options().role == FixtureRole::hard ? "hard" : "soft"; })
+      .def_property_readonly(
+          "form", [](const Fixture& f) { return f.options().form == FixtureForm::linear ? "linear" : "nonlinear"; })
+      .def_property_readonly("role",
+                             [](const Fixture& f) { return f.options().role == FixtureRole::hard ? "hard" : "soft"; })
       .def_property_readonly("weight", [](const Fixture& f) { return f.options().weight; })
       .def_property_readonly("conservative", [](const Fixture& f) { return f.options().conservative; })
       .def_property_readonly("recovery_step", [](const Fixture& f) { return f.options().recovery_step; })
-      .def("__repr__", [](const Fixture& f) {
-        return "<vfix fixture " + std::string(f.type_name()) + " '" + f.label() + "'>";
-      });
+      .def("__repr__",
+           [](const Fixture& f) { return "<vfix fixture " + std::string(f.type_name()) + " '" + f.label() + "'>"; });
+}
 
+/// The tip-position primitives: dot, line, plane, sphere.
+void bind_position_fixtures(py::module_& m) {
   fixture_class<DotFixture>(m, "Dot", 3, "Dot VF (Eqs. 2-4): the tip within epsilon [m] of `point`")
       .def(py::init([](py::handle point, py::handle eps, py::handle label, py::handle form, py::handle role,
                        py::handle weight, py::handle facets, py::handle cons, py::handle rec) {
@@ -95,17 +96,6 @@ void bind_fixtures(py::module_& m) {
            }),
            py::arg("point"), VFIX_COMMON_ARGS)
       .def_property_readonly("point", [](const DotFixture& f) { return Vec3(f.point()); });
-
-  fixture_class<DirectionFixture>(m, "Direction", 2,
-                                  "Direction VF (Eqs. 5-6): the tool axis within epsilon [rad] of `direction`")
-      .def(py::init([](py::handle dir, py::handle eps, py::handle label, py::handle form, py::handle role,
-                       py::handle weight, py::handle facets, py::handle cons, py::handle rec) {
-             const FixtureOptions o = options("direction", 2, label, form, role, weight, facets, cons, rec);
-             return std::make_shared<DirectionFixture>(to_vec3(dir, "direction: direction"),
-                                                       to_double(eps, "direction: epsilon"), o);
-           }),
-           py::arg("direction"), VFIX_COMMON_ARGS)
-      .def_property_readonly("direction", [](const DirectionFixture& f) { return Vec3(f.direction()); });
 
   fixture_class<LineFixture>(m, "Line", 2, "Line VF (Eqs. 7-10): the tip within epsilon [m] of a line")
       .def(py::init([](py::handle point, py::handle dir, py::handle eps, py::handle label, py::handle form,
@@ -118,8 +108,60 @@ void bind_fixtures(py::module_& m) {
       .def_property_readonly("point", [](const LineFixture& f) { return Vec3(f.point()); })
       .def_property_readonly("direction", [](const LineFixture& f) { return Vec3(f.direction()); });
 
-  fixture_class<SpinFixture>(m, "Spin", 0,
-                             "Spin VF (Eqs. 11-12): the tool axis within epsilon [rad] of the plane normal to `direction`")
+  fixture_class<PlaneFixture>(m, "Plane", 0,
+                              "Plane VF (Eq. 13): side 'below' (normal points to the forbidden side) or 'on'")
+      .def(py::init([](py::handle point, py::handle normal, py::handle eps, py::handle side, py::handle label,
+                       py::handle form, py::handle role, py::handle weight, py::handle facets, py::handle cons,
+                       py::handle rec) {
+             const FixtureOptions o = options("plane", 0, label, form, role, weight, facets, cons, rec);
+             const PlaneSide s =
+                 to_choice<PlaneSide>(side, "plane: side", {{"below", PlaneSide::below}, {"on", PlaneSide::on}});
+             return std::make_shared<PlaneFixture>(to_vec3(point, "plane: point"), to_vec3(normal, "plane: normal"), s,
+                                                   to_double(eps, "plane: epsilon"), o);
+           }),
+           py::arg("point"), py::arg("normal"), py::arg("epsilon"), py::kw_only(), py::arg("side") = "below",
+           VFIX_OPTION_ARGS)
+      .def_property_readonly("point", [](const PlaneFixture& f) { return Vec3(f.point()); })
+      .def_property_readonly("normal", [](const PlaneFixture& f) { return Vec3(f.normal()); })
+      .def_property_readonly("side",
+                             [](const PlaneFixture& f) { return f.side() == PlaneSide::below ? "below" : "on"; });
+
+  fixture_class<SphereFixture>(m, "Sphere", 3,
+                               "Sphere VF (Eqs. 14-15): mode 'inside' the ball of radius - offset, or on its 'surface'")
+      .def(py::init([](py::handle center, py::handle radius, py::handle eps, py::handle mode, py::handle offset,
+                       py::handle label, py::handle form, py::handle role, py::handle weight, py::handle facets,
+                       py::handle cons, py::handle rec) {
+             const FixtureOptions o = options("sphere", 3, label, form, role, weight, facets, cons, rec);
+             const SphereMode md = to_choice<SphereMode>(
+                 mode, "sphere: mode", {{"inside", SphereMode::inside}, {"surface", SphereMode::surface}});
+             return std::make_shared<SphereFixture>(
+                 to_vec3(center, "sphere: center"), to_double(radius, "sphere: radius"), md,
+                 to_double(offset, "sphere: offset"), to_double(eps, "sphere: epsilon"), o);
+           }),
+           py::arg("center"), py::arg("radius"), py::arg("epsilon"), py::kw_only(), py::arg("mode") = "inside",
+           py::arg("offset") = 0.0, VFIX_OPTION_ARGS)
+      .def_property_readonly("center", [](const SphereFixture& f) { return Vec3(f.center()); })
+      .def_property_readonly("radius", &SphereFixture::radius)
+      .def_property_readonly("offset", &SphereFixture::offset)
+      .def_property_readonly(
+          "mode", [](const SphereFixture& f) { return f.mode() == SphereMode::inside ? "inside" : "surface"; });
+}
+
+/// The tool-axis primitives and the composites: direction, spin, RCM cone, port RCM.
+void bind_axis_fixtures(py::module_& m) {
+  fixture_class<DirectionFixture>(m, "Direction", 2,
+                                  "Direction VF (Eqs. 5-6): the tool axis within epsilon [rad] of `direction`")
+      .def(py::init([](py::handle dir, py::handle eps, py::handle label, py::handle form, py::handle role,
+                       py::handle weight, py::handle facets, py::handle cons, py::handle rec) {
+             const FixtureOptions o = options("direction", 2, label, form, role, weight, facets, cons, rec);
+             return std::make_shared<DirectionFixture>(to_vec3(dir, "direction: direction"),
+                                                       to_double(eps, "direction: epsilon"), o);
+           }),
+           py::arg("direction"), VFIX_COMMON_ARGS)
+      .def_property_readonly("direction", [](const DirectionFixture& f) { return Vec3(f.direction()); });
+
+  fixture_class<SpinFixture>(
+      m, "Spin", 0, "Spin VF (Eqs. 11-12): the tool axis within epsilon [rad] of the plane normal to `direction`")
       .def(py::init([](py::handle dir, py::handle eps, py::handle label, py::handle form, py::handle role,
                        py::handle weight, py::handle facets, py::handle cons, py::handle rec) {
              const FixtureOptions o = options("spin", 0, label, form, role, weight, facets, cons, rec);
@@ -128,42 +170,6 @@ void bind_fixtures(py::module_& m) {
            py::arg("direction"), VFIX_COMMON_ARGS)
       .def_property_readonly("direction", [](const SpinFixture& f) { return Vec3(f.direction()); });
 
-  fixture_class<PlaneFixture>(m, "Plane", 0, "Plane VF (Eq. 13): side 'below' (normal points to the forbidden side) or 'on'")
-      .def(py::init([](py::handle point, py::handle normal, py::handle eps, py::handle side, py::handle label,
-                       py::handle form, py::handle role, py::handle weight, py::handle facets, py::handle cons,
-                       py::handle rec) {
-             const FixtureOptions o = options("plane", 0, label, form, role, weight, facets, cons, rec);
-             const PlaneSide s = to_choice<PlaneSide>(side, "plane: side", {{"below", PlaneSide::below}, {"on", PlaneSide::on}});
-             return std::make_shared<PlaneFixture>(to_vec3(point, "plane: point"), to_vec3(normal, "plane: normal"), s,
-                                                   to_double(eps, "plane: epsilon"), o);
-           }),
-           py::arg("point"), py::arg("normal"), py::arg("epsilon"), py::kw_only(), py::arg("side") = "below",
-           VFIX_OPTION_ARGS)
-      .def_property_readonly("point", [](const PlaneFixture& f) { return Vec3(f.point()); })
-      .def_property_readonly("normal", [](const PlaneFixture& f) { return Vec3(f.normal()); })
-      .def_property_readonly("side", [](const PlaneFixture& f) { return f.side() == PlaneSide::below ? "below" : "on"; });
-
-  fixture_class<SphereFixture>(m, "Sphere", 3,
-                               "Sphere VF (Eqs. 14-15): mode 'inside' the ball of radius - offset, or on its 'surface'")
-      .def(py::init([](py::handle center, py::handle radius, py::handle eps, py::handle mode, py::handle offset,
-                       py::handle label, py::handle form, py::handle role, py::handle weight, py::handle facets,
-                       py::handle cons, py::handle rec) {
-             const FixtureOptions o = options("sphere", 3, label, form, role, weight, facets, cons, rec);
-             const SphereMode md = to_choice<SphereMode>(mode, "sphere: mode",
-                                                         {{"inside", SphereMode::inside}, {"surface", SphereMode::surface}});
-             return std::make_shared<SphereFixture>(to_vec3(center, "sphere: center"), to_double(radius, "sphere: radius"),
-                                                    md, to_double(offset, "sphere: offset"),
-                                                    to_double(eps, "sphere: epsilon"), o);
-           }),
-           py::arg("center"), py::arg("radius"), py::arg("epsilon"), py::kw_only(), py::arg("mode") = "inside",
-           py::arg("offset") = 0.0, VFIX_OPTION_ARGS)
-      .def_property_readonly("center", [](const SphereFixture& f) { return Vec3(f.center()); })
-      .def_property_readonly("radius", &SphereFixture::radius)
-      .def_property_readonly("offset", &SphereFixture::offset)
-      .def_property_readonly("mode", [](const SphereFixture& f) {
-        return f.mode() == SphereMode::inside ? "inside" : "surface";
-      });
-
   fixture_class<RcmConeFixture>(m, "RcmCone", 3,
                                 "RCM VF (Eq. 16): the tip within epsilon [m] of `apex`, the axis at half_angle "
                                 "(within angle_epsilon) [rad] of `axis`")
@@ -171,9 +177,10 @@ void bind_fixtures(py::module_& m) {
                        py::handle label, py::handle form, py::handle role, py::handle weight, py::handle facets,
                        py::handle cons, py::handle rec) {
              const FixtureOptions o = options("rcm_cone", 3, label, form, role, weight, facets, cons, rec);
-             return std::make_shared<RcmConeFixture>(
-                 to_vec3(apex, "rcm_cone: apex"), to_vec3(axis, "rcm_cone: axis"), to_double(half, "rcm_cone: half_angle"),
-                 to_double(eps, "rcm_cone: epsilon"), to_double(angle_eps, "rcm_cone: angle_epsilon"), o);
+             return std::make_shared<RcmConeFixture>(to_vec3(apex, "rcm_cone: apex"), to_vec3(axis, "rcm_cone: axis"),
+                                                     to_double(half, "rcm_cone: half_angle"),
+                                                     to_double(eps, "rcm_cone: epsilon"),
+                                                     to_double(angle_eps, "rcm_cone: angle_epsilon"), o);
            }),
            py::arg("apex"), py::arg("axis"), py::arg("half_angle"), py::arg("angle_epsilon"), VFIX_COMMON_ARGS)
       .def_property_readonly("apex", [](const RcmConeFixture& f) { return Vec3(f.apex()); })
@@ -190,6 +197,14 @@ void bind_fixtures(py::module_& m) {
            }),
            py::arg("point"), VFIX_COMMON_ARGS)
       .def_property_readonly("point", [](const PortRcmFixture& f) { return Vec3(f.port()); });
+}
+
+}  // namespace
+
+void bind_fixtures(py::module_& m) {
+  bind_base(m);
+  bind_position_fixtures(m);
+  bind_axis_fixtures(m);
 }
 
 std::unique_ptr<Fixture> clone_fixture(const Fixture& f) {

@@ -65,8 +65,8 @@ py::list joint_types(const RobotModel& model) {
 }  // namespace
 
 void bind_kinematics(py::module_& m) {
-  py::class_<RobotModel, std::shared_ptr<RobotModel>>(m, "RobotModel",
-      "A serial chain base -> tip, immutable (load it with vfix.load_urdf). SI units.")
+  py::class_<RobotModel, std::shared_ptr<RobotModel>>(
+      m, "RobotModel", "A serial chain base -> tip, immutable (load it with vfix.load_urdf). SI units.")
       .def_property_readonly("dof", &RobotModel::dof, "number of moving joints")
       .def_property_readonly("joint_names", &joint_names, "moving joints, base to tip")
       .def_property_readonly("joint_types", &joint_types, "'revolute', 'continuous' or 'prismatic' per joint")
@@ -74,12 +74,14 @@ void bind_kinematics(py::module_& m) {
       .def_property_readonly("base", [](const RobotModel& r) { return name_str(r.base_link()); })
       .def_property_readonly("tip", [](const RobotModel& r) { return name_str(r.tip_link()); })
       .def_property_readonly("source", [](const RobotModel& r) { return name_str(r.source()); })
-      .def_property_readonly("lower", [](const RobotModel& r) { return VecX(r.lower_limits()); },
-                             "lower position limits [m or rad] (-inf for continuous joints)")
-      .def_property_readonly("upper", [](const RobotModel& r) { return VecX(r.upper_limits()); },
-                             "upper position limits [m or rad] (+inf for continuous joints)")
-      .def_property_readonly("velocity", [](const RobotModel& r) { return VecX(r.velocity_limits()); },
-                             "velocity limits [m/s or rad/s]")
+      .def_property_readonly(
+          "lower", [](const RobotModel& r) { return VecX(r.lower_limits()); },
+          "lower position limits [m or rad] (-inf for continuous joints)")
+      .def_property_readonly(
+          "upper", [](const RobotModel& r) { return VecX(r.upper_limits()); },
+          "upper position limits [m or rad] (+inf for continuous joints)")
+      .def_property_readonly(
+          "velocity", [](const RobotModel& r) { return VecX(r.velocity_limits()); }, "velocity limits [m/s or rad/s]")
       .def("fk", &fk, py::arg("q"), py::arg("point") = py::none(), py::arg("link") = py::none(),
            "(x, R): base-frame position [m] of `point` (in the link's frame, default the origin) "
            "and the link's rotation, at joint positions q (shape (dof,)); link default: the tip")
@@ -90,21 +92,23 @@ void bind_kinematics(py::module_& m) {
                ", from " + r.source() + ">";
       });
 
-  m.def("load_urdf",
-        [](py::handle path, py::handle tip, py::handle base) {
-          return std::make_shared<RobotModel>(load_urdf_file(to_string_arg(path, "path"), optional_name(tip, "tip"),
-                                                             optional_name(base, "base")));
-        },
-        py::arg("path"), py::kw_only(), py::arg("tip") = py::none(), py::arg("base") = py::none(),
-        "Loads the chain base -> tip of a URDF file (tip None: the unique leaf; base None: the root)");
-  m.def("load_urdf_string",
-        [](py::handle xml, py::handle tip, py::handle base, py::handle source) {
-          return std::make_shared<RobotModel>(load_urdf_string(to_string_arg(xml, "xml"), optional_name(tip, "tip"),
-                                                               optional_name(base, "base"),
-                                                               to_string_arg(source, "source")));
-        },
-        py::arg("xml"), py::kw_only(), py::arg("tip") = py::none(), py::arg("base") = py::none(),
-        py::arg("source") = "<string>", "Loads the chain base -> tip from URDF text");
+  m.def(
+      "load_urdf",
+      [](py::handle path, py::handle tip, py::handle base) {
+        return std::make_shared<RobotModel>(
+            load_urdf_file(to_string_arg(path, "path"), optional_name(tip, "tip"), optional_name(base, "base")));
+      },
+      py::arg("path"), py::kw_only(), py::arg("tip") = py::none(), py::arg("base") = py::none(),
+      "Loads the chain base -> tip of a URDF file (tip None: the unique leaf; base None: the root)");
+  m.def(
+      "load_urdf_string",
+      [](py::handle xml, py::handle tip, py::handle base, py::handle source) {
+        return std::make_shared<RobotModel>(load_urdf_string(to_string_arg(xml, "xml"), optional_name(tip, "tip"),
+                                                             optional_name(base, "base"),
+                                                             to_string_arg(source, "source")));
+      },
+      py::arg("xml"), py::kw_only(), py::arg("tip") = py::none(), py::arg("base") = py::none(),
+      py::arg("source") = "<string>", "Loads the chain base -> tip from URDF text");
 }
 
 }  // namespace vfix::python

@@ -77,16 +77,20 @@ void bind_qp(py::module_& m) {
   using S = QpSolution;
   py::class_<S>(m, "QpSolution", "Outcome of vfix.solve_qp")
       .def_property_readonly("status", [](const S& s) { return std::string(to_string(s.result.status)); })
-      .def_property_readonly("x", [](const S& s) { return VecX(s.result.x); }, "solution (meaningful when solved)")
+      .def_property_readonly(
+          "x", [](const S& s) { return VecX(s.result.x); }, "solution (meaningful when solved)")
       .def_property_readonly("objective", [](const S& s) { return s.result.objective; })
       .def_property_readonly("iterations", [](const S& s) { return s.result.iterations; })
-      .def_property_readonly("active", [](const S& s) { return constraints(s.result.active); },
-                             "working set: (kind, index) with kind inequality/equality/lower_bound/upper_bound")
-      .def_property_readonly("multipliers", [](const S& s) {
-        return VecX(s.result.multipliers.head(static_cast<Eigen::Index>(s.result.active.size())));
-      }, "one per active entry")
-      .def_property_readonly("conflict", [](const S& s) { return constraints(s.result.conflict); },
-                             "infeasible: the constraints that cannot hold together")
+      .def_property_readonly(
+          "active", [](const S& s) { return constraints(s.result.active); },
+          "working set: (kind, index) with kind inequality/equality/lower_bound/upper_bound")
+      .def_property_readonly(
+          "multipliers",
+          [](const S& s) { return VecX(s.result.multipliers.head(static_cast<Eigen::Index>(s.result.active.size()))); },
+          "one per active entry")
+      .def_property_readonly(
+          "conflict", [](const S& s) { return constraints(s.result.conflict); },
+          "infeasible: the constraints that cannot hold together")
       .def("__repr__", [](const S& s) { return "<vfix.QpSolution " + std::string(to_string(s.result.status)) + ">"; });
   m.def("solve_qp", &solve_qp, py::arg("H"), py::arg("g"), py::arg("A") = py::none(), py::arg("b") = py::none(),
         py::arg("lb") = py::none(), py::arg("ub") = py::none(), py::kw_only(), py::arg("E") = py::none(),

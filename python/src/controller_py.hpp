@@ -12,7 +12,8 @@ namespace vfix::python {
 class PyController {
  public:
   PyController(HardwareDriver& driver, PyCycleSolver& cycle, const ControllerSettings& settings, Clock* clock)
-      : clock_(clock ? clock : &own_clock_), controller_(driver, *clock_, cycle.solver(), settings),
+      : clock_(clock ? clock : &own_clock_),
+        controller_(driver, *clock_, cycle.solver(), settings),
         labels_(cycle.labels()) {}
 
   Controller& get() noexcept { return controller_; }

@@ -53,8 +53,8 @@ inline py::array_t<double> as_float_array(py::handle obj, std::string_view name)
   }
   const char kind = arr.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u')
-    fail(who + ": expected real numbers (float64), got dtype " + py::str(arr.dtype()).cast<std::string>() +
-         " from " + describe(obj));
+    fail(who + ": expected real numbers (float64), got dtype " + py::str(arr.dtype()).cast<std::string>() + " from " +
+         describe(obj));
   return py::array_t<double>::ensure(arr);
 }
 
@@ -83,8 +83,7 @@ inline VecX to_vector(py::handle obj, std::string_view name, Eigen::Index size =
 inline Vec3 to_vec3(py::handle obj, std::string_view name) { return to_vector(obj, name, 3); }
 
 /// A 2-D array of `rows` × `cols` (any count when negative), into a column-major matrix.
-inline MatX to_matrix(py::handle obj, std::string_view name, Eigen::Index rows, Eigen::Index cols,
-                      bool finite = true) {
+inline MatX to_matrix(py::handle obj, std::string_view name, Eigen::Index rows, Eigen::Index cols, bool finite = true) {
   const py::array_t<double> a = as_float_array(obj, name);
   if (a.ndim() != 2 || (rows >= 0 && a.shape(0) != rows) || (cols >= 0 && a.shape(1) != cols))
     fail(std::string(name) + ": expected an array of shape (" + (rows >= 0 ? std::to_string(rows) : "m") + ", " +
@@ -99,8 +98,8 @@ inline MatX to_matrix(py::handle obj, std::string_view name, Eigen::Index rows, 
 
 /// A real number (Python int or float, numpy scalar); bool and strings are refused.
 inline double to_double(py::handle obj, std::string_view name) {
-  if (py::isinstance<py::bool_>(obj) || !(py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj) ||
-                                          py::hasattr(obj, "__float__")) ||
+  if (py::isinstance<py::bool_>(obj) ||
+      !(py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj) || py::hasattr(obj, "__float__")) ||
       py::isinstance<py::str>(obj))
     fail(std::string(name) + ": expected a number, got " + describe(obj));
   return obj.cast<double>();

@@ -18,23 +18,27 @@ class SettingsClass {
 
   SettingsClass& real(const char* field, double T::*member, const char* doc) {
     const std::string who = name_ + "." + field;
-    return custom(field, [member](const T& t) { return t.*member; },
-                  [member, who](T& t, py::handle v) { t.*member = to_double(v, who); }, doc);
+    return custom(
+        field, [member](const T& t) { return t.*member; },
+        [member, who](T& t, py::handle v) { t.*member = to_double(v, who); }, doc);
   }
   SettingsClass& integer(const char* field, int T::*member, const char* doc) {
     const std::string who = name_ + "." + field;
-    return custom(field, [member](const T& t) { return t.*member; },
-                  [member, who](T& t, py::handle v) { t.*member = to_int(v, who); }, doc);
+    return custom(
+        field, [member](const T& t) { return t.*member; },
+        [member, who](T& t, py::handle v) { t.*member = to_int(v, who); }, doc);
   }
   SettingsClass& boolean(const char* field, bool T::*member, const char* doc) {
     const std::string who = name_ + "." + field;
-    return custom(field, [member](const T& t) { return t.*member; },
-                  [member, who](T& t, py::handle v) { t.*member = to_bool(v, who); }, doc);
+    return custom(
+        field, [member](const T& t) { return t.*member; },
+        [member, who](T& t, py::handle v) { t.*member = to_bool(v, who); }, doc);
   }
   SettingsClass& vec3(const char* field, Vec3 T::*member, const char* doc) {
     const std::string who = name_ + "." + field;
-    return custom(field, [member](const T& t) { return Vec3(t.*member); },
-                  [member, who](T& t, py::handle v) { t.*member = to_vec3(v, who); }, doc);
+    return custom(
+        field, [member](const T& t) { return Vec3(t.*member); },
+        [member, who](T& t, py::handle v) { t.*member = to_vec3(v, who); }, doc);
   }
   template <class Get, class Set>
   SettingsClass& custom(const char* field, Get get, Set set, const char* doc) {
@@ -63,7 +67,8 @@ class SettingsClass {
         s += (i ? ", " : "") + fields[i] + "=" + py::repr(self.attr(fields[i].c_str())).cast<std::string>();
       return s + ")";
     });
-    cls_.def_property_readonly_static("fields", [fields](py::object) { return fields; }, "the field names");
+    cls_.def_property_readonly_static(
+        "fields", [fields](py::object) { return fields; }, "the field names");
     return cls_;
   }
 

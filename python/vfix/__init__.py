@@ -37,6 +37,8 @@ from ._vfix import (  # noqa: F401  (the public API)
     solve_qp,
     Scenario,
     load_scenario,
+    ScenarioRun,
+    run_scenario,
 )
 
 __all__ = [name for name in dir() if not name.startswith("_")] + ["__version__"]
