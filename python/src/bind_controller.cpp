@@ -46,6 +46,7 @@ py::dict counters(const ControllerCounters& c) {
 /// `cycles` cycles with the same operator input, stamped fresh, without the GIL.
 py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, const py::handle& angular) {
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));
+  const ControllerClaim claim(self);
   Controller& c = self.get();
   const OperatorInput input = operator_input(linear, angular);
   const int n = static_cast<int>(c.limits().lower.size());
@@ -126,12 +127,25 @@ void bind_controller_class(py::module_& m) {
            }),
            py::arg("driver"), py::arg("cycle"), py::arg("settings") = py::none(), py::arg("clock") = nullptr,
            py::keep_alive<1, 2>(), py::keep_alive<1, 3>(), py::keep_alive<1, 5>())
-      .def("start", [](PyController& c) { c.get().start(); })
-      .def("stop", [](PyController& c) { c.get().stop(); })
-      .def("reactivate", [](PyController& c) { return c.get().reactivate(); })
+      .def("start",
+           [](PyController& c) {
+             const ControllerClaim claim(c);
+             c.get().start();
+           })
+      .def("stop",
+           [](PyController& c) {
+             const ControllerClaim claim(c);
+             c.get().stop();
+           })
+      .def("reactivate",
+           [](PyController& c) {
+             const ControllerClaim claim(c);
+             return c.get().reactivate();
+           })
       .def(
           "cycle",
           [](PyController& c, const py::handle& linear, const py::handle& angular, const py::object& input_time) {
+            const ControllerClaim claim(c);
             const double t = input_time.is_none() ? std::max(c.get().next_cycle_time(), c.clock().now())
                                                   : to_double(input_time, "input_time");
             return snapshot(c.get().cycle(operator_input(linear, angular), t), c.labels());

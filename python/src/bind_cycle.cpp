@@ -41,6 +41,7 @@ std::shared_ptr<const FixtureLabels> labels_of(const CycleSolver& s) {
 
 /// The cycle at q: without a copy when q is a contiguous float64 vector of the right size.
 PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& linear, const py::handle& angular) {
+  const UseFlag::Claim claim(self.in_use, "CycleSolver");
   CycleSolver& s = self.solver();
   const int n = s.model().dof();
   const OperatorInput input = operator_input(linear, angular);
@@ -65,6 +66,7 @@ PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& l
 /// `cycles` cycles on an ideal loopback (q <- q + dq), without the GIL; per-cycle records.
 py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::handle& linear,
              const py::handle& angular) {
+  const UseFlag::Claim claim(self.in_use, "CycleSolver");
   CycleSolver& s = self.solver();
   const int n = s.model().dof(), nf = s.fixture_count();
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));

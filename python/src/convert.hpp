@@ -96,20 +96,35 @@ inline MatX to_matrix(py::handle obj, std::string_view name, Eigen::Index rows, 
   return m;
 }
 
-/// A real number (Python int or float, numpy scalar); bool and strings are refused.
+/// A real number (Python int or float, numpy scalar); bool, strings and arrays are refused.
 inline double to_double(py::handle obj, std::string_view name) {
-  if (py::isinstance<py::bool_>(obj) ||
-      !(py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj) || py::hasattr(obj, "__float__")) ||
-      py::isinstance<py::str>(obj))
+  const bool number = PyFloat_Check(obj.ptr()) || (PyIndex_Check(obj.ptr()) && !PyBool_Check(obj.ptr())) ||
+                      (py::hasattr(obj, "__float__") && !py::isinstance<py::array>(obj) && !PyComplex_Check(obj.ptr()));
+  if (!number || PyBool_Check(obj.ptr()) || py::isinstance<py::bool_>(obj))
     fail(std::string(name) + ": expected a number, got " + describe(obj));
-  return obj.cast<double>();
+  const double v = PyFloat_AsDouble(obj.ptr());
+  if (v == -1.0 && PyErr_Occurred()) {
+    PyErr_Clear();
+    fail(std::string(name) + ": expected a number, got " + describe(obj));
+  }
+  return v;
 }
 
+/// An integer (Python int, numpy integer); bool and floats are refused, never truncated.
 inline int to_int(py::handle obj, std::string_view name) {
-  if (py::isinstance<py::bool_>(obj) || !py::isinstance<py::int_>(obj))
+  if (PyBool_Check(obj.ptr()) || py::isinstance<py::bool_>(obj) || !PyIndex_Check(obj.ptr()))
     fail(std::string(name) + ": expected an integer, got " + describe(obj));
-  const long long v = obj.cast<long long>();
-  if (v < -2147483647LL || v > 2147483647LL) fail(std::string(name) + ": integer out of range, got " + describe(obj));
+  PyObject* index = PyNumber_Index(obj.ptr());
+  if (!index) {
+    PyErr_Clear();
+    fail(std::string(name) + ": expected an integer, got " + describe(obj));
+  }
+  const long long v = PyLong_AsLongLong(index);
+  Py_DECREF(index);
+  if (PyErr_Occurred() || v < -2147483647LL || v > 2147483647LL) {
+    PyErr_Clear();
+    fail(std::string(name) + ": integer out of range, got " + describe(obj));
+  }
   return static_cast<int>(v);
 }
 

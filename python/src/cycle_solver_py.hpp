@@ -1,6 +1,7 @@
 #pragma once
 // The Python-side CycleSolver: the C++ solver plus the fixture labels (the keys of the result
 // dictionaries), shared with the Controller binding.
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,12 +20,34 @@ struct FixtureLabels {
   py::dict dict_of(const std::vector<double>& values) const;
 };
 
+/// Marks an object as in use by a call, so that a second call from another Python thread
+/// while a loop runs without the GIL is a vfix.Error instead of a data race.
+class UseFlag {
+ public:
+  class Claim {
+   public:
+    Claim(UseFlag& flag, const char* what) : flag_(flag) {
+      if (flag_.busy_.exchange(true)) fail(std::string(what) + ": in use by a call in another thread");
+    }
+    ~Claim() { flag_.busy_ = false; }
+    Claim(const Claim&) = delete;
+    Claim& operator=(const Claim&) = delete;
+
+   private:
+    UseFlag& flag_;
+  };
+
+ private:
+  std::atomic<bool> busy_{false};
+};
+
 class PyCycleSolver {
  public:
   PyCycleSolver(const RobotModel& robot, const py::handle& fixtures, const CycleConfig& config);
 
   CycleSolver& solver() noexcept { return solver_; }
   const std::shared_ptr<const FixtureLabels>& labels() const noexcept { return labels_; }
+  UseFlag in_use;
 
  private:
   CycleSolver solver_;
