@@ -27,6 +27,13 @@ foreach(layer kinematics solvers fixtures problem control tool reliability)
   endif()
 endforeach()
 
+# The lock-free mailbox and ring and the wall-clock loop on their own, for the ThreadSanitizer
+# build (scripts/ci-tsan.sh); the same files also run in vfix_tests_control.
+file(GLOB realtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/test_mailbox*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/control/test_realtime*.cpp)
+add_executable(vfix_tests_realtime EXCLUDE_FROM_ALL ${realtime_sources})
+target_link_libraries(vfix_tests_realtime PRIVATE vfix_test_support vfix_warnings)
+
 # Reliability (issue 7): the property runner, and the fuzz targets behind VFIX_BUILD_FUZZ.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt)
   add_subdirectory(reliability)

@@ -1,0 +1,214 @@
+// The wall-clock loop against the clock itself and the controller's rules: it cannot run faster
+// than real time, its periods sit at the set period, inputs reach the cycles through the
+// mailbox with their post times (the watchdog holds when the posts stop), every cycle reaches
+// the telemetry ring or is counted, start/stop follow the driver lifecycle, the real-time
+// settings are reported (never fatal), and a cycle of the loop allocates nothing.
+#include <catch2/catch.hpp>
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include "helpers.hpp"
+#include "support/alloc_counter.hpp"
+#include "vfix/control/realtime_loop.hpp"
+#include "vfix/hardware/loopback_driver.hpp"
+
+using namespace vfix;
+using vfix::test::MockCycle;
+
+namespace {
+constexpr double kPeriod = 1e-3;
+
+// The mock cycle, noting on the control thread what a test asks about that thread.
+class ProbeCycle {
+ public:
+  explicit ProbeCycle(const RobotModel& model, std::size_t capacity) : mock(model, kPeriod) {
+    allocations.reserve(capacity);
+  }
+  const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& in) noexcept {
+    if (allocations.size() < allocations.capacity())
+      allocations.push_back(vfix::test::allocation_count());
+    policy.store(sched_getscheduler(0), std::memory_order_relaxed);
+    return mock.step(q, in);
+  }
+  const QpProblem& last_problem() const noexcept { return mock.last_problem(); }
+  const RobotModel& model() const noexcept { return mock.model(); }
+
+  MockCycle mock;
+  std::vector<std::size_t> allocations;  // the control thread's allocation count at each step
+  std::atomic<int> policy{-1};
+};
+
+// A controller whose input watchdog fires after `input_timeout_s`.
+struct Rig {
+  explicit Rig(double input_timeout_s = 0.03)
+      : controller(driver, clock, cycle, ControllerSettings{.period_s = kPeriod, .input_timeout_s = input_timeout_s}) {}
+  RobotModel model = vfix::test::make_chain(3);
+  LoopbackDriver driver{VecX::Zero(3)};
+  MonotonicClock clock;
+  ProbeCycle cycle{model, 4096};
+  BasicController<ProbeCycle> controller;
+};
+
+std::vector<LoopSample> drain(SpscRing<LoopSample>& ring) {
+  std::vector<LoopSample> out;
+  LoopSample s;
+  while (ring.try_pop(s)) out.push_back(s);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("realtime loop: paced by the wall clock, every cycle in the telemetry ring") {
+  Rig rig;
+  const int cycles = 300;
+  BasicRealtimeLoop<ProbeCycle> loop(rig.controller, rig.clock, {.max_cycles = cycles});
+  std::vector<LoopSample> logged;
+  std::atomic<bool> done{false};
+  loop.start();
+  std::thread logger([&] {  // the logger thread pops while the loop pushes
+    LoopSample s;
+    while (!done.load() || loop.telemetry().try_pop(s)) {
+      if (loop.telemetry().try_pop(s)) logged.push_back(s);
+    }
+  });
+  loop.wait();
+  done = true;
+  logger.join();
+  CHECK_FALSE(loop.running());
+  const RealtimeStats st = loop.stats();
+  CHECK(st.cycles == cycles);
+  CHECK(rig.controller.counters().cycles == cycles);
+  CHECK(rig.driver.cycles() == cycles);
+  CHECK(rig.driver.state() == LifecycleState::inactive);  // wait() stopped the controller
+  // A grid of 300 periods takes at least 299 periods of wall time (the simulated clock: ~0).
+  CHECK(st.wall_s >= (cycles - 1) * kPeriod);
+  CHECK(st.period_s.count == static_cast<std::size_t>(cycles - 1));
+  CHECK(st.period_s.median == Approx(kPeriod).epsilon(0.1));  // sanity only: the machine is shared
+  CHECK(st.wakeup_latency_s.count == static_cast<std::size_t>(cycles));
+  CHECK(st.max_wakeup_latency_s >= 0.0);  // an absolute sleep never wakes early
+  CHECK(st.max_wakeup_latency_s == st.wakeup_latency_s.max);
+  CHECK(st.deadline_misses == rig.controller.counters().deadline_misses);
+  REQUIRE(logged.size() + st.telemetry_dropped == static_cast<std::size_t>(cycles));
+  for (std::size_t k = 1; k < logged.size(); ++k) {
+    CHECK(logged[k].cycle > logged[k - 1].cycle);
+    CHECK(logged[k].time_s > logged[k - 1].time_s);
+  }
+}
+
+TEST_CASE("realtime loop: inputs arrive with their post times; the watchdog holds when posts stop") {
+  Rig rig;
+  const ControllerSettings& cs = rig.controller.settings();
+  BasicRealtimeLoop<ProbeCycle> loop(rig.controller, rig.clock, {.max_cycles = 250});
+  loop.start();
+  double last_post = 0.0;
+  std::thread operator_thread([&] {  // 100 ms of posts every 0.5 ms, each carrying its own time
+    const double begin = rig.clock.now();
+    for (double t = begin; t < begin + 0.1; t = rig.clock.now()) {
+      loop.input().post(OperatorInput{.linear = Vec3(1e-7, 0.0, t * 1e-9)}, t);
+      last_post = t;
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  });
+  operator_thread.join();
+  loop.wait();
+  const std::vector<LoopSample> logged = drain(loop.telemetry());
+  REQUIRE(logged.size() == 250);
+  int moved = 0, held_after = 0, after = 0;
+  for (const LoopSample& s : logged) {
+    const double age = s.time_s - s.input_time_s;
+    CHECK(s.stale_input == !(age <= cs.input_timeout_s));  // the watchdog rule, controller.hpp
+    if (std::isfinite(s.input_time_s)) CHECK(s.input.linear.z() == Approx(s.input_time_s * 1e-9));
+    if (!s.stale_input) CHECK(s.status == ControlStatus::ok);
+    if (s.status == ControlStatus::ok) ++moved;
+    if (s.time_s > last_post + cs.input_timeout_s + kPeriod) {
+      ++after;
+      if (s.stale_input && s.status == ControlStatus::hold) ++held_after;
+    }
+  }
+  CHECK(moved >= 50);
+  CHECK(after >= 50);
+  CHECK(held_after == after);
+}
+
+TEST_CASE("realtime loop: stop() ends an unbounded run and deactivates the driver; start() again") {
+  Rig rig;
+  BasicRealtimeLoop<ProbeCycle> loop(rig.controller, rig.clock);
+  for (int round = 0; round < 2; ++round) {
+    loop.start();
+    CHECK(loop.running());
+    CHECK(rig.driver.state() == LifecycleState::active);
+    CHECK_THROWS_WITH(loop.start(), Catch::Contains("already started"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    loop.stop();
+    CHECK_FALSE(loop.running());
+    CHECK(rig.driver.state() == LifecycleState::inactive);
+    const RealtimeStats st = loop.stats();
+    CHECK(st.cycles >= 10);  // 50 ms at 1 kHz, however loaded the machine
+    CHECK(st.wall_s <= 1.0);
+  }
+}
+
+TEST_CASE("realtime loop: settings are validated; real-time scheduling is reported, never fatal") {
+  Rig rig(10.0);  // one post before start() keeps every cycle running the cycle
+  using Loop = BasicRealtimeLoop<ProbeCycle>;
+  CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.priority = 200}), Catch::Contains("priority"));
+  CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.telemetry_capacity = 0}),
+                    Catch::Contains("telemetry_capacity"));
+  CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.max_cycles = -1}), Catch::Contains("max_cycles"));
+
+  RealtimeSettings s{.priority = 10, .max_cycles = 20};
+#ifndef VFIX_SANITIZED
+  s.lock_memory = true;  // (a sanitizer's shadow memory cannot be locked)
+#endif
+  Loop loop(rig.controller, rig.clock, s);
+  loop.input().post(OperatorInput{}, rig.clock.now());
+  loop.start();
+  loop.wait();
+  const SchedulingReport& r = loop.scheduling();
+  INFO(r.message);
+  CHECK(loop.stats().cycles == 20);
+  // What the report says is what the control thread ran with.
+  CHECK(r.fifo == (rig.cycle.policy.load() == SCHED_FIFO));
+  CHECK(r.message.find(r.fifo ? "SCHED_FIFO: priority 10" : "not permitted") != std::string::npos);
+  if (s.lock_memory)
+    CHECK(r.message.find(r.memory_locked ? "memory locked" : "mlockall: not permitted") != std::string::npos);
+  if (r.memory_locked) munlockall();  // the rest of the test binary is not real-time
+}
+
+TEST_CASE("realtime loop: a cycle allocates nothing, with an operator and a logger thread running") {
+  if (!vfix::test::allocation_counting_enabled()) {
+    WARN("allocation counting is off in this build (sanitizers): skipped");
+    return;
+  }
+  Rig rig(10.0);  // every cycle runs the cycle, however late the operator thread starts
+  const int cycles = 200;
+  BasicRealtimeLoop<ProbeCycle> loop(rig.controller, rig.clock, {.max_cycles = cycles});
+  std::atomic<bool> done{false};
+  loop.input().post(OperatorInput{}, rig.clock.now());  // so that the first cycle runs the cycle too
+  loop.start();
+  std::thread operator_thread([&] {
+    while (!done.load()) {
+      loop.input().post(OperatorInput{.linear = Vec3(1e-7, 0.0, 0.0)}, rig.clock.now());
+      std::this_thread::sleep_for(std::chrono::microseconds(300));
+    }
+  });
+  std::thread logger([&] {
+    LoopSample s;
+    while (!done.load()) loop.telemetry().try_pop(s);
+  });
+  loop.wait();
+  done = true;
+  operator_thread.join();
+  logger.join();
+  const std::vector<std::size_t>& a = rig.cycle.allocations;
+  REQUIRE(a.size() == static_cast<std::size_t>(cycles));
+  // From the second cycle on (the first follows the thread's own start-up): every loop
+  // iteration, i.e. sleep, mailbox fetch, controller cycle, statistics and ring push.
+  CHECK(a.back() - a[1] == 0);
+}
