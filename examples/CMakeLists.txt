@@ -11,7 +11,14 @@ endforeach()
 if(VFIX_BUILD_TESTS)
   foreach(src ${example_sources})
     get_filename_component(name ${src} NAME_WE)
+    if(name STREQUAL "08_controller_process")
+      continue()  # reads stdin: below, with a bounded stream
+    endif()
     add_test(NAME "example: ${name}" COMMAND vfix_example_${name}
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   endforeach()
+  # 0.5 s of tip increments from a "master" on stdin, then silence: motion, then the watchdog's hold.
+  add_test(NAME "example: 08_controller_process"
+           COMMAND sh -c "awk 'BEGIN { for (i = 0; i < 500; i++) print 2e-6, 0, -4e-6 }' | \"$<TARGET_FILE:vfix_example_08_controller_process>\""
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()

@@ -1,4 +1,5 @@
 find_package(Catch2 2 REQUIRED)
+find_package(Threads REQUIRED)
 include(Catch)
 
 option(VFIX_SANITIZED "Sanitizer build: do not replace operator new (alloc tests skip)" OFF)
@@ -28,11 +29,20 @@ foreach(layer kinematics solvers fixtures problem control tool reliability)
 endforeach()
 
 # The lock-free mailbox and ring and the wall-clock loop on their own, for the ThreadSanitizer
-# build (scripts/ci-tsan.sh); the same files also run in vfix_tests_control.
+# build (scripts/ci-tsan.sh); the same files also run in vfix_tests_control. Built from the few
+# library sources they use rather than against the whole library, so that the instrumented
+# build stays short.
 file(GLOB realtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/test_mailbox*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/control/test_realtime*.cpp)
-add_executable(vfix_tests_realtime EXCLUDE_FROM_ALL ${realtime_sources})
-target_link_libraries(vfix_tests_realtime PRIVATE vfix_test_support vfix_warnings)
+set(realtime_lib control/realtime_loop.cpp control/telemetry.cpp hardware/driver.cpp
+  hardware/loopback_driver.cpp kinematics/robot_model.cpp)
+list(TRANSFORM realtime_lib PREPEND ${PROJECT_SOURCE_DIR}/src/)
+add_executable(vfix_tests_realtime EXCLUDE_FROM_ALL ${realtime_sources} ${realtime_lib}
+  support/main.cpp support/alloc_counter.cpp)
+target_include_directories(vfix_tests_realtime PRIVATE ${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(vfix_tests_realtime PRIVATE cxx_std_20)
+target_compile_definitions(vfix_tests_realtime PRIVATE $<$<BOOL:${VFIX_SANITIZED}>:VFIX_SANITIZED=1>)
+target_link_libraries(vfix_tests_realtime PRIVATE Eigen3::Eigen Catch2::Catch2 Threads::Threads vfix_warnings)
 
 # Reliability (issue 7): the property runner, and the fuzz targets behind VFIX_BUILD_FUZZ.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt)

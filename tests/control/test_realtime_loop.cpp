@@ -73,8 +73,9 @@ TEST_CASE("realtime loop: paced by the wall clock, every cycle in the telemetry 
   loop.start();
   std::thread logger([&] {  // the logger thread pops while the loop pushes
     LoopSample s;
-    while (!done.load() || loop.telemetry().try_pop(s)) {
-      if (loop.telemetry().try_pop(s)) logged.push_back(s);
+    for (bool finished = false; !finished;) {
+      finished = done.load();  // one more drain after the loop has ended
+      while (loop.telemetry().try_pop(s)) logged.push_back(s);
     }
   });
   loop.wait();
