@@ -8,7 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 
-namespace vfix::detail {
+namespace vfix {
 
 namespace {
 
@@ -55,6 +55,8 @@ SchedulingReport apply_realtime_settings(const RealtimeSettings& settings) {
   return report;
 }
 
+namespace detail {
+
 void validate(const RealtimeSettings& settings) {
   const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
   if (settings.priority != 0 && (settings.priority < lo || settings.priority > hi))
@@ -68,4 +70,5 @@ void validate(const RealtimeSettings& settings) {
                                 std::to_string(settings.max_cycles));
 }
 
-}  // namespace vfix::detail
+}  // namespace detail
+}  // namespace vfix

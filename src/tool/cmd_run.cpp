@@ -13,7 +13,10 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "realtime_summary.hpp"
 #include "run_summary.hpp"
+#include "vfix/control/measured_clock.hpp"
+#include "vfix/control/realtime_loop.hpp"
 #include "vfix/control/failure_dump.hpp"
 #include "vfix/io/run_report_json.hpp"
 #include "vfix/io/scenario_runner.hpp"
@@ -23,12 +26,14 @@ namespace {
 
 /// Failing cycles whose QP `--dump-failures` keeps (the first ones of the run).
 constexpr int kMaxDumpedFailures = 1000;
+/// SCHED_FIFO priority of a --realtime run (when permitted; refusals are reported).
+constexpr int kRealtimePriority = 80;
 /// Wall time after which a terminal gets a progress bar [s].
 constexpr double kProgressAfter_s = 2.0;
 
 const CommandSpec kRunSpec{
     "run",
-    "SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet] [--every N] [--progress] [--strict] [--dump-failures DIR]",
+    "SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet] [--every N] [--progress] [--strict] [--dump-failures DIR] [--realtime]",
     "Runs the scenario on the simulated loopback driver and prints a summary (format: docs/scenario-format.md).",
     {{"out", "TRAJ.csv", "write the trajectory CSV (one row per cycle, RFC 4180 quoting)"},
      {"json", "", "print the summary as one JSON object on stdout"},
@@ -36,7 +41,8 @@ const CommandSpec kRunSpec{
      {"every", "N", "write every N-th cycle to the CSV (cycles 0, N, 2N, ...); the summary covers all"},
      {"progress", "", "draw a progress bar on stderr even when it is not a terminal"},
      {"strict", "", "exit 1 when any cycle held or a hard fixture was violated; unit slips are errors"},
-     {"dump-failures", "DIR", "write each failing cycle's QP as DIR/cycle_<n>.json (vfix qp replays it)"}}};
+     {"dump-failures", "DIR", "write each failing cycle's QP as DIR/cycle_<n>.json (vfix qp replays it)"},
+     {"realtime", "", "pace the cycles by the wall clock (the run takes its duration); report period, wake-up latency, deadline misses"}}};
 
 void draw_progress(const RunProgress& p) {
   const int width = 30;
@@ -112,7 +118,14 @@ int cmd_run(const ArgList& args) {
   const Scenario s = load_scenario(a.positional()[0]);
   std::optional<CsvTrajectorySink> csv;
   bool progress_drawn = false;
-  const RunOptions options = run_options(a, csv, progress_drawn);
+  RunOptions options = run_options(a, csv, progress_drawn);
+  std::optional<MeasuredClock> wall;
+  if (a.flag("realtime")) {
+    options.clock = &wall.emplace(static_cast<std::size_t>(s.total_cycles()));
+    options.paced = true;
+    const SchedulingReport sched = apply_realtime_settings({.priority = kRealtimePriority, .lock_memory = true});
+    if (!a.flag("quiet")) std::fprintf(stderr, "vfix run: --realtime: %s\n", sched.message.c_str());
+  }
   if (!csv && !a.flag("quiet") && !a.flag("json"))
     std::fprintf(stderr, "vfix run: note: no --out given, the trajectory is not written\n");
   const RunReport report = run_scenario(s, options);
@@ -121,8 +134,10 @@ int cmd_run(const ArgList& args) {
     std::fputc('\n', stderr);
   }
   if (const auto dir = a.value("dump-failures")) dump_failures(*dir, report);
-  if (a.flag("json")) std::cout << run_report_to_json(report) << "\n";
+  if (a.flag("json"))
+    std::cout << (wall ? with_realtime_json(run_report_to_json(report), wall->timing(), report) : run_report_to_json(report)) << "\n";
   else if (!a.flag("quiet")) print_run_summary(stdout, report);
+  if (wall && !a.flag("json") && !a.flag("quiet")) print_realtime_summary(stdout, wall->timing(), report);
   return a.flag("strict") ? strict_verdict(report) : 0;
 }
 

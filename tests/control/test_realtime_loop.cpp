@@ -16,6 +16,7 @@
 
 #include "helpers.hpp"
 #include "support/alloc_counter.hpp"
+#include "vfix/control/measured_clock.hpp"
 #include "vfix/control/realtime_loop.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
 
@@ -212,4 +213,23 @@ TEST_CASE("realtime loop: a cycle allocates nothing, with an operator and a logg
   // From the second cycle on (the first follows the thread's own start-up): every loop
   // iteration, i.e. sleep, mailbox fetch, controller cycle, statistics and ring push.
   CHECK(a.back() - a[1] == 0);
+}
+
+TEST_CASE("measured clock: one wake-up per new target, never early, periods between wake-ups") {
+  MeasuredClock clock(16);
+  const double t0 = clock.now() + 1e-3;
+  for (int k = 0; k < 5; ++k) {
+    clock.sleep_until(t0 + k * kPeriod);
+    CHECK(clock.now() >= t0 + k * kPeriod);
+    clock.sleep_until(t0 + k * kPeriod);  // the controller's own sleep to the same start: not counted
+  }
+  const LoopTiming& t = clock.timing();
+  CHECK(t.wakeups() == 5);
+  CHECK(t.latencies().samples().size() == 5);
+  CHECK(t.periods().samples().size() == 4);
+  for (double l : t.latencies().samples()) CHECK(l >= 0.0);
+  double sum = 0.0;
+  for (double p : t.periods().samples()) sum += p;
+  // The periods add up to the span between the first and the last wake-up.
+  CHECK(sum == Approx(4 * kPeriod + t.latencies().samples().back() - t.latencies().samples().front()).margin(1e-9));
 }

@@ -29,6 +29,7 @@
 #include <thread>
 
 #include "vfix/control/controller.hpp"
+#include "vfix/control/loop_timing.hpp"
 #include "vfix/control/mailbox.hpp"
 #include "vfix/control/monotonic_clock.hpp"
 #include "vfix/control/spsc_ring.hpp"
@@ -82,9 +83,12 @@ struct RealtimeStats {
   double wall_s = 0.0;                  ///< first wake-up to the end of the last cycle [s]
 };
 
-namespace detail {
-/// Not real-time: applies the settings to the calling thread and says what it got.
+/// Not real-time: applies `priority` and `lock_memory` to the calling thread (RealtimeLoop does
+/// so on its control thread; a program that paces a loop itself may call it) and says what it
+/// got. Never throws for a refusal: it is reported.
 SchedulingReport apply_realtime_settings(const RealtimeSettings& settings);
+
+namespace detail {
 /// Not real-time: @throws std::invalid_argument naming the setting that is out of range.
 void validate(const RealtimeSettings& settings);
 }  // namespace detail
@@ -133,7 +137,8 @@ class BasicRealtimeLoop {
   Mailbox<OperatorInput> input_;
   SpscRing<LoopSample> telemetry_;
   LoopSample sample_;
-  SampleRecorder period_, latency_, cycle_time_;
+  LoopTiming timing_;
+  SampleRecorder cycle_time_;
   SchedulingReport report_;
 
   std::thread thread_;
@@ -144,7 +149,7 @@ class BasicRealtimeLoop {
   std::exception_ptr start_error_;
 
   std::int64_t cycles_ = 0, deadline_misses_ = 0;
-  double first_wake_ = 0.0, last_wake_ = 0.0, last_end_ = 0.0, max_latency_ = 0.0;
+  double last_end_ = 0.0;
 };
 
 /// The production loop, running the cycle of Eq. (1).

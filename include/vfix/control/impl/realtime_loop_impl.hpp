@@ -21,8 +21,7 @@ BasicRealtimeLoop<Cycle>::BasicRealtimeLoop(ControllerType& controller, Monotoni
       telemetry_(settings_.telemetry_capacity,
                  detail::loop_sample_like(static_cast<int>(controller.limits().lower.size()))),
       sample_(detail::loop_sample_like(static_cast<int>(controller.limits().lower.size()))),
-      period_(settings_.sample_capacity), latency_(settings_.sample_capacity),
-      cycle_time_(settings_.sample_capacity) {}
+      timing_(settings_.sample_capacity), cycle_time_(settings_.sample_capacity) {}
 
 template <CycleLike Cycle>
 void BasicRealtimeLoop<Cycle>::start() {
@@ -31,9 +30,7 @@ void BasicRealtimeLoop<Cycle>::start() {
   start_done_ = false;
   start_error_ = nullptr;
   cycles_ = deadline_misses_ = 0;
-  max_latency_ = 0.0;
-  period_.clear();
-  latency_.clear();
+  timing_.clear();
   cycle_time_.clear();
   running_.store(true, std::memory_order_release);
   thread_ = std::thread([this] { thread_main(); });
@@ -50,7 +47,7 @@ template <CycleLike Cycle>
 void BasicRealtimeLoop<Cycle>::thread_main() {
   bool ok = true;
   try {
-    report_ = detail::apply_realtime_settings(settings_);
+    report_ = apply_realtime_settings(settings_);
     controller_.start();
   } catch (...) {
     ok = false;
@@ -85,12 +82,7 @@ void BasicRealtimeLoop<Cycle>::run_cycles() noexcept {
 template <CycleLike Cycle>
 void BasicRealtimeLoop<Cycle>::record(const CycleTelemetry& tel, double target,
                                       double woke) noexcept {
-  const double latency = woke - target;
-  if (cycles_ == 0) first_wake_ = woke;
-  else period_.push(woke - last_wake_);
-  last_wake_ = woke;
-  latency_.push(latency);
-  max_latency_ = std::max(max_latency_, latency);
+  const double latency = timing_.wake(target, woke);
   cycle_time_.push(tel.cycle_time_s);
   if (tel.deadline_missed) ++deadline_misses_;
   ++cycles_;
@@ -135,12 +127,12 @@ RealtimeStats BasicRealtimeLoop<Cycle>::stats() const {
   s.cycles = cycles_;
   s.deadline_misses = deadline_misses_;
   s.telemetry_dropped = telemetry_.dropped();
-  s.samples_dropped = latency_.dropped();
-  s.period_s = period_.stats();
-  s.wakeup_latency_s = latency_.stats();
+  s.samples_dropped = timing_.latencies().dropped();
+  s.period_s = timing_.periods().stats();
+  s.wakeup_latency_s = timing_.latencies().stats();
   s.cycle_time_s = cycle_time_.stats();
-  s.max_wakeup_latency_s = max_latency_;
-  s.wall_s = cycles_ > 0 ? last_end_ - first_wake_ : 0.0;
+  s.max_wakeup_latency_s = timing_.max_latency();
+  s.wall_s = cycles_ > 0 ? last_end_ - timing_.first_wake() : 0.0;
   return s;
 }
 
