@@ -33,7 +33,8 @@ constexpr double kProgressAfter_s = 2.0;
 
 const CommandSpec kRunSpec{
     "run",
-    "SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet] [--every N] [--progress] [--strict] [--dump-failures DIR] [--realtime]",
+    "SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet] [--every N] [--progress] [--strict] [--dump-failures DIR]"
+    " [--realtime]",
     "Runs the scenario on the simulated loopback driver and prints a summary (format: docs/scenario-format.md).",
     {{"out", "TRAJ.csv", "write the trajectory CSV (one row per cycle, RFC 4180 quoting)"},
      {"json", "", "print the summary as one JSON object on stdout"},
@@ -42,7 +43,9 @@ const CommandSpec kRunSpec{
      {"progress", "", "draw a progress bar on stderr even when it is not a terminal"},
      {"strict", "", "exit 1 when any cycle held or a hard fixture was violated; unit slips are errors"},
      {"dump-failures", "DIR", "write each failing cycle's QP as DIR/cycle_<n>.json (vfix qp replays it)"},
-     {"realtime", "", "pace the cycles by the wall clock (the run takes its duration); report period, wake-up latency, deadline misses"}}};
+     {"realtime", "",
+      "pace the cycles by the wall clock (the run takes its duration); report period, wake-up latency, "
+      "deadline misses"}}};
 
 void draw_progress(const RunProgress& p) {
   const int width = 30;
@@ -134,8 +137,10 @@ int cmd_run(const ArgList& args) {
     std::fputc('\n', stderr);
   }
   if (const auto dir = a.value("dump-failures")) dump_failures(*dir, report);
-  if (a.flag("json"))
-    std::cout << (wall ? with_realtime_json(run_report_to_json(report), wall->timing(), report) : run_report_to_json(report)) << "\n";
+  if (a.flag("json")) {
+    const std::string json = run_report_to_json(report);
+    std::cout << (wall ? with_realtime_json(json, wall->timing(), report) : json) << "\n";
+  }
   else if (!a.flag("quiet")) print_run_summary(stdout, report);
   if (wall && !a.flag("json") && !a.flag("quiet")) print_realtime_summary(stdout, wall->timing(), report);
   return a.flag("strict") ? strict_verdict(report) : 0;

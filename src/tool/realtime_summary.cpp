@@ -22,7 +22,9 @@ std::string with_realtime_json(const std::string& report_json, const LoopTiming&
 
 void print_realtime_summary(std::FILE* out, const LoopTiming& timing, const RunReport& report) {
   const TimingStats period = timing.periods().stats(), latency = timing.latencies().stats();
-  std::fprintf(out, "realtime: period [µs] median %.2f  p99 %.2f  max %.2f; wake-up latency [µs] median %.2f  p99 %.2f  max %.2f\n",
+  std::fprintf(out,
+               "realtime: period [µs] median %.2f  p99 %.2f  max %.2f; "
+               "wake-up latency [µs] median %.2f  p99 %.2f  max %.2f\n",
                period.median * 1e6, period.p99 * 1e6, period.max * 1e6, latency.median * 1e6, latency.p99 * 1e6,
                timing.max_latency() * 1e6);
   std::fprintf(out, "realtime: %lld deadline misses in %lld cycles (wall %.3f s)\n",
