@@ -15,9 +15,9 @@
 #include "commands.hpp"
 #include "realtime_summary.hpp"
 #include "run_summary.hpp"
+#include "vfix/control/failure_dump.hpp"
 #include "vfix/control/measured_clock.hpp"
 #include "vfix/control/realtime_loop.hpp"
-#include "vfix/control/failure_dump.hpp"
 #include "vfix/io/run_report_json.hpp"
 #include "vfix/io/scenario_runner.hpp"
 
@@ -129,9 +129,9 @@ int cmd_run(const ArgList& args) {
     const SchedulingReport sched = apply_realtime_settings({.priority = kRealtimePriority, .lock_memory = true});
     if (!a.flag("quiet")) std::fprintf(stderr, "vfix run: --realtime: %s\n", sched.message.c_str());
   }
+  const RunReport report = run_scenario(s, options);
   if (!csv && !a.flag("quiet") && !a.flag("json"))
     std::fprintf(stderr, "vfix run: note: no --out given, the trajectory is not written\n");
-  const RunReport report = run_scenario(s, options);
   if (progress_drawn) {
     draw_progress({report.cycles, report.cycles, "done", report.wall_s});
     std::fputc('\n', stderr);
