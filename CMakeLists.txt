@@ -29,7 +29,7 @@ target_compile_options(vfix_warnings INTERFACE -Wall -Wextra -Wpedantic
 # ---- the library: header-mostly, with the few compiled parts in src/ ----
 file(GLOB VFIX_LIB_SOURCES CONFIGURE_DEPENDS
   src/kinematics/*.cpp src/solvers/*.cpp src/fixtures/*.cpp src/problem/*.cpp
-  src/control/*.cpp src/hardware/*.cpp src/io/*.cpp)
+  src/control/*.cpp src/hardware/*.cpp src/io/*.cpp src/viewer/*.cpp)
 add_library(vfix ${VFIX_LIB_SOURCES})
 add_library(vfix::vfix ALIAS vfix)
 set_target_properties(vfix PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME vfix)
@@ -40,6 +40,7 @@ target_include_directories(vfix PUBLIC
 target_link_libraries(vfix PUBLIC Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:vfix_warnings> urdfdom::urdfdom_model NLopt::nlopt
           nlohmann_json::nlohmann_json yaml-cpp)
+include(cmake/vfix_viewer.cmake)
 
 if(VFIX_BUILD_TOOL)
   file(GLOB VFIX_TOOL_SOURCES CONFIGURE_DEPENDS src/tool/*.cpp)

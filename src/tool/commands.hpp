@@ -10,4 +10,5 @@ int cmd_info(const ArgList& args);  // cmd_info.cpp
 int cmd_fk(const ArgList& args);    // cmd_fk.cpp
 int cmd_qp(const ArgList& args);    // cmd_qp.cpp
 int cmd_run(const ArgList& args);   // cmd_run.cpp
+int cmd_view(const ArgList& args);  // cmd_view.cpp
 }  // namespace vfix::tool

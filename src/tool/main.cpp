@@ -14,6 +14,7 @@ constexpr const char* kUsage =
     "  info ROBOT.urdf [--base LINK] [--tip LINK] [--json]\n"
     "  fk   ROBOT.urdf --tip LINK [--base LINK] --q v1,v2,... [--point x,y,z] [--json]\n"
     "  run  SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet]\n"
+    "  view TRAJ.csv --scenario SCENARIO.yaml --html RUN.html\n"
     "  qp   PROBLEM.json [--solver active-set|nlopt]\n";
 
 }  // namespace
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (command == "fk") return cmd_fk(args);
     if (command == "qp") return cmd_qp(args);
     if (command == "run") return cmd_run(args);
+    if (command == "view") return cmd_view(args);
     if (command == "--help" || command == "-h" || command == "help") {
       std::fputs(kUsage, stdout);
       return 0;

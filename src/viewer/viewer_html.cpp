@@ -1,0 +1,31 @@
+#include <ostream>
+#include <stdexcept>
+
+#include "template.hpp"
+#include "vfix/viewer/viewer.hpp"
+
+namespace vfix {
+
+std::vector<ViewerPhase> viewer_phases(const Scenario& scenario) {
+  std::vector<ViewerPhase> phases;
+  std::int64_t first = 0;
+  for (const PhaseSpec& p : scenario.phases) {
+    ViewerPhase v{p.name, first, p.cycles, {}};
+    for (const FixtureSpec& f : p.fixtures) v.fixtures.push_back({f, 0.0});
+    phases.push_back(std::move(v));
+    first += p.cycles;
+  }
+  return phases;
+}
+
+void write_viewer_html(std::ostream& out, const ViewerData& data) {
+  static constexpr std::string_view placeholder = "/*VFIX_DATA*/";
+  const std::string_view page = viewer_detail::page_template();
+  const std::size_t at = page.find(placeholder);
+  if (at == std::string_view::npos) throw std::logic_error("viewer: the page template has no data placeholder");
+  const std::string json = viewer_json(data);
+  out << page.substr(0, at) << json << page.substr(at + placeholder.size());
+  if (!out) throw std::runtime_error("viewer: error writing the page");
+}
+
+}  // namespace vfix
