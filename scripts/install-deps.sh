@@ -7,9 +7,14 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libnlopt-cxx-dev
   catch2 libyaml-cpp-dev nlohmann-json3-dev libbenchmark-dev
-  gnuplot-nox
   locales
+  chromium python3-matplotlib python3-yaml   # the viewer's browser tests; scripts/plot_*.py
 )
+# The viewer bundle (viewer/) needs node and npm; a node already on PATH is used as is
+# (Debian's nodejs conflicts with a node installed another way).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  packages+=(nodejs npm)
+fi
 # Fuzzing and sanitizer builds (issue 7) use clang-14 and its runtime.
 if [[ "${VFIX_WITH_FUZZ:-0}" == "1" ]]; then
   packages+=(clang-14 libclang-rt-14-dev)
@@ -21,6 +26,17 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+
+# The viewer's npm packages (three, uPlot, esbuild, puppeteer-core, pinned by
+# viewer/package-lock.json) into viewer/node_modules; puppeteer-core downloads no browser.
+ensure_viewer_packages() {
+  local root; root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  [[ -d "$root/viewer/node_modules/esbuild" && -d "$root/viewer/node_modules/puppeteer-core" ]] && return 0
+  command -v npm >/dev/null || { echo "install-deps: npm not found: viewer packages not installed"; return 0; }
+  echo "install-deps: npm ci in viewer/"
+  (cd "$root/viewer" && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund) ||
+    echo "install-deps: npm ci failed: the committed viewer bundle is used and the browser tests are skipped"
+}
 
 # The kinematics tests load URDFs under a decimal-comma locale (de_DE.UTF-8); generate it
 # (from the `locales` package) if it is missing. Runs after the packages are in place.
@@ -38,6 +54,7 @@ ensure_locale() {
 
 if [[ ${#missing[@]} -eq 0 ]]; then
   ensure_locale
+  ensure_viewer_packages
   echo "install-deps: all ${#packages[@]} packages present"
   exit 0
 fi
@@ -58,3 +75,4 @@ if ! "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
   "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 ensure_locale
+ensure_viewer_packages

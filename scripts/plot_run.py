@@ -4,11 +4,12 @@ operator's input, the speed of both, and every fixture residual against its tole
 (r = 0) and, where given, its form's allowance; phases as bands, holds, conflicts and faults
 as coloured marks.
 
-    scripts/plot_run.py TRAJ.csv OUT.png [--scenario S.yaml] [--allowance LABEL=VALUE ...] [--title T]
+    scripts/plot_run.py TRAJ.csv OUT.png [--scenario S.yaml] [--page RUN.html] [--title T]
 
 --scenario gives the fixtures' types (angles are shown in mrad for direction and spin, lengths
-in µm) and ε; --allowance LABEL=VALUE [m or rad] draws ε + allowance. Uses Debian's
-python3-matplotlib and python3-yaml (hence /usr/bin/python3).
+in µm); --page takes each fixture's allowance, per phase, from the viewer page of the same run
+(`vfix run --html` or `vfix view`: the library's rule, vfix::fixture_allowance) and draws
+ε + allowance. Uses Debian's python3-matplotlib and python3-yaml (hence /usr/bin/python3).
 """
 import argparse
 import csv
@@ -62,6 +63,22 @@ def fixture_types(scenario_path):
     return types
 
 
+def page_allowances(page_path):
+    """label → [(first cycle, cycles, allowance)] from the data of a viewer page."""
+    if not page_path:
+        return {}
+    import json
+    with open(page_path, encoding="utf-8") as f:
+        html = f.read()
+    start = html.index('<script id="vfix-data" type="application/json">')
+    data = json.loads(html[html.index(">", start) + 1:html.index("</script>", start)])
+    out = {}
+    for p in data["phases"]:
+        for fx in p["fixtures"]:
+            out.setdefault(fx["label"], []).append((p["first"], p["count"], fx["allowance"]))
+    return out
+
+
 def spans(values):
     """(first, last+1, value) runs of equal consecutive values."""
     out, start = [], 0
@@ -100,7 +117,7 @@ def plot_path(ax, run):
     _, _, vt = np.linalg.svd(tip - centre, full_matrices=False)  # the path's two main directions
     w = (wanted - centre) @ vt[:2].T * 1e3
     p = (tip - centre) @ vt[:2].T * 1e3
-    ax.plot(w[:, 0], w[:, 1], ".", ms=1.5, color="#999", label="wanted: tip + input step")
+    ax.plot(w[:, 0], w[:, 1], ".", ms=2, color="#999", label="wanted: tip + input step")
     ax.plot(p[:, 0], p[:, 1], color="#1f77b4", lw=1.2, label="achieved tip")
     lo, hi = p.min(axis=0), p.max(axis=0)
     pad = 0.1 * max(hi - lo) + 1e-3
@@ -110,14 +127,14 @@ def plot_path(ax, run):
     ax.set_xlabel("along the path's 1st principal direction [mm]")
     ax.set_ylabel("along its 2nd principal direction [mm]")
     ax.set_title("tip path, projected on its plane", fontsize=10)
-    ax.legend(loc="upper left", bbox_to_anchor=(0, -0.18), fontsize=8, frameon=False, ncol=2)
+    ax.legend(loc="upper left", bbox_to_anchor=(0, -0.18), fontsize=8, frameon=False, ncol=2, markerscale=4)
 
 
 def plot_speed(ax, t, run, rate):
     dt = 1.0 / rate
     inp = np.linalg.norm(np.stack([run["in_dx"], run["in_dy"], run["in_dz"]]), axis=0) / dt * 1e3
     tip = np.stack([run["tip_x"], run["tip_y"], run["tip_z"]])
-    ach = np.r_[0.0, np.linalg.norm(np.diff(tip, axis=1), axis=0) / dt * 1e3]
+    ach = np.r_[0.0, np.linalg.norm(np.diff(tip, axis=1), axis=0) / np.maximum(np.diff(t), 1e-300) * 1e3]
     ax.semilogy(t, np.where(inp > 0, inp, np.nan), color="#888", lw=0.8, label="input ‖Δx_d‖/dt")
     ax.semilogy(t, np.where(ach > 0, ach, np.nan), color="#1f77b4", lw=0.8, label="achieved tip")
     ax.set_ylabel("tip speed [mm/s]")
@@ -133,7 +150,10 @@ def plot_residual(ax, t, run, label, types, allowance):
     ax.plot(t, r, color="#1f77b4", lw=1, label=f"r {label}" + (f" ({kind})" if kind != "?" else ""))
     ax.axhline(0, color="k", ls="--", lw=0.8, label="ε (r = 0)")
     if label in allowance:
-        ax.axhline(allowance[label] * scale, color="#d62728", ls=":", lw=1, label="ε + allowance")
+        rate = float(np.median(np.diff(run["cycle"]) / np.diff(t))) if len(t) > 1 else 1.0
+        for i, (first, count, value) in enumerate(allowance[label]):
+            ax.hlines(value * scale, first / rate, (first + count) / rate, color="#d62728", ls=":", lw=1.2,
+                      label="ε + allowance" if i == 0 else None)
     ax.set_ylabel(f"r = distance − ε [{unit}]")
     decorate(ax, t, run, False)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1), fontsize=8, frameon=False)
@@ -144,15 +164,16 @@ def main(argv):
     ap.add_argument("csv")
     ap.add_argument("png")
     ap.add_argument("--scenario")
-    ap.add_argument("--allowance", action="append", default=[], metavar="LABEL=VALUE")
+    ap.add_argument("--page")
     ap.add_argument("--title")
     a = ap.parse_args(argv)
     header, run = read_run(a.csv)
     labels = [h[4:] for h in header if h.startswith("res_")]
     types = fixture_types(a.scenario)
-    allowance = {k: float(v) for k, v in (x.split("=", 1) for x in a.allowance)}
+    allowance = page_allowances(a.page)
     t = run["t"] - run["t"][0]
-    rate = 1.0 / np.median(np.diff(t)) if len(t) > 1 else 1000.0
+    # cycles per second (rows may skip cycles: vfix run --every)
+    rate = float(np.median(np.diff(run["cycle"]) / np.diff(t))) if len(t) > 1 else 1000.0
 
     n = len(labels)
     fig = plt.figure(figsize=(12, 4.2 + 1.7 * n), constrained_layout=True)

@@ -8,9 +8,9 @@
 
 namespace vfix::viewer_detail {
 
-std::vector<std::size_t> kept_cycles(const TrajectoryTable& t, std::size_t stride) {
+std::vector<std::size_t> kept_rows(const TrajectoryTable& t, std::size_t stride) {
   std::vector<std::size_t> kept;
-  const std::size_t n = t.cycles();
+  const std::size_t n = t.rows();
   for (std::size_t k = 0; k < n; ++k) {
     const bool change = k == 0 || t.status[k] != t.status[k - 1] || t.phase[k] != t.phase[k - 1];
     if (change || k % stride == 0 || k + 1 == n) kept.push_back(k);
@@ -34,16 +34,19 @@ std::vector<double> decimate(const std::vector<double>& v, const std::vector<std
   return out;
 }
 
-std::vector<StatusRun> status_runs(const std::vector<std::string>& status, const std::vector<std::string>& names) {
+std::vector<StatusRun> status_runs(const std::vector<std::string>& status, const std::vector<double>& cycles,
+                                   std::int64_t total, const std::vector<std::string>& names) {
   std::vector<StatusRun> runs;
   for (std::size_t k = 0; k < status.size(); ++k) {
     if (status[k] == "ok" || status[k] == "dead_band") continue;
-    if (!runs.empty() && runs.back().first + runs.back().count == k && names[static_cast<std::size_t>(runs.back().status)] == status[k]) {
-      ++runs.back().count;
+    const auto first = static_cast<std::int64_t>(cycles[k]);
+    const std::int64_t end = k + 1 < status.size() ? static_cast<std::int64_t>(cycles[k + 1]) : total;
+    if (k > 0 && status[k - 1] == status[k]) {
+      runs.back().count = end - runs.back().first;
       continue;
     }
     const auto it = std::find(names.begin(), names.end(), status[k]);
-    runs.push_back({k, 1, static_cast<int>(it - names.begin())});
+    runs.push_back({first, end - first, static_cast<int>(it - names.begin())});
   }
   return runs;
 }

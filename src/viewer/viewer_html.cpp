@@ -6,18 +6,6 @@
 
 namespace vfix {
 
-std::vector<ViewerPhase> viewer_phases(const Scenario& scenario) {
-  std::vector<ViewerPhase> phases;
-  std::int64_t first = 0;
-  for (const PhaseSpec& p : scenario.phases) {
-    ViewerPhase v{p.name, first, p.cycles, {}};
-    for (const FixtureSpec& f : p.fixtures) v.fixtures.push_back({f, 0.0});
-    phases.push_back(std::move(v));
-    first += p.cycles;
-  }
-  return phases;
-}
-
 void write_viewer_html(std::ostream& out, const ViewerData& data) {
   static constexpr std::string_view placeholder = "/*VFIX_DATA*/";
   const std::string_view page = viewer_detail::page_template();

@@ -51,11 +51,16 @@ double first_finite(const std::vector<double>& v) {
   return 0.0;
 }
 
+bool has_column(const TrajectoryTable& t, const std::string& name) {
+  return std::find(t.names.begin(), t.names.end(), name) != t.names.end();
+}
+
 void check(const ViewerData& d) {
   if (!d.robot || !d.trajectory) throw std::invalid_argument("viewer: no robot or no trajectory");
   const TrajectoryTable& t = *d.trajectory;
-  if (t.cycles() == 0) throw std::invalid_argument("viewer: the trajectory has no cycles");
-  if (t.phase.size() != t.cycles()) throw std::invalid_argument("viewer: phase and status counts differ");
+  if (t.rows() == 0) throw std::invalid_argument("viewer: the trajectory has no rows");
+  if (t.status.size() != t.rows() || t.columns.size() != t.names.size())
+    throw std::invalid_argument("viewer: the trajectory's phase, status and column counts differ");
   std::vector<std::string> need = {"cycle", "tip_x", "tip_y", "tip_z", "axis_x", "axis_y", "axis_z", "solve_us",
                                    "cycle_us", "qp_iterations", "in_dx", "in_dy", "in_dz"};
   for (const Joint& j : d.robot->chain())
@@ -63,11 +68,11 @@ void check(const ViewerData& d) {
   for (const auto& p : d.phases)
     for (const auto& f : p.fixtures) need.push_back("res_" + f.spec.options.label);
   for (const auto& n : need)
-    if (!t.find(n)) throw std::invalid_argument("viewer: the trajectory has no column '" + n + "'");
-  for (const auto& c : t.columns)
-    if (c.values.size() != t.cycles())
-      throw std::invalid_argument("viewer: column '" + c.name + "' has " + std::to_string(c.values.size()) +
-                                  " values, expected " + std::to_string(t.cycles()));
+    if (!has_column(t, n)) throw std::invalid_argument("viewer: the trajectory has no column '" + n + "'");
+  for (std::size_t c = 0; c < t.names.size(); ++c)
+    if (t.columns[c].size() != t.rows())
+      throw std::invalid_argument("viewer: column '" + t.names[c] + "' has " + std::to_string(t.columns[c].size()) +
+                                  " values, expected " + std::to_string(t.rows()));
 }
 
 /// `<`, `>` and `&` as \u escapes: the JSON can then never end its <script> element or open
@@ -89,8 +94,10 @@ std::string escape_markup(const std::string& s) {
 std::string viewer_json(const ViewerData& d) {
   check(d);
   const TrajectoryTable& t = *d.trajectory;
-  const std::size_t stride = std::max<std::size_t>(1, (t.cycles() + d.max_rows - 1) / std::max<std::size_t>(d.max_rows, 1));
-  const std::vector<std::size_t> kept = kept_cycles(t, stride);
+  const std::size_t max_rows = std::max<std::size_t>(d.max_rows, 1);
+  const std::size_t stride = std::max<std::size_t>(1, (t.rows() + max_rows - 1) / max_rows);
+  const std::vector<std::size_t> kept = kept_rows(t, stride);
+  const auto total = static_cast<std::int64_t>(t.column("cycle").back()) + 1;
 
   std::vector<std::string> names = {"ok"};
   for (const auto& s : t.status)
@@ -101,22 +108,23 @@ std::string viewer_json(const ViewerData& d) {
     status_bytes.push_back(static_cast<char>(std::find(names.begin(), names.end(), t.status[k]) - names.begin()));
 
   json columns = json::array(), labels = json::array();
-  for (const auto& c : t.columns) {
-    const bool worst = keeps_worst(c.name);
-    const std::vector<double> v = decimate(c.values, kept, worst);
+  for (std::size_t c = 0; c < t.names.size(); ++c) {
+    const std::string& name = t.names[c];
+    const bool worst = keeps_worst(name);
+    const std::vector<double> v = decimate(t.columns[c], kept, worst);
     const double offset = worst ? 0.0 : first_finite(v);
-    columns.push_back({{"name", c.name}, {"offset", offset}, {"data", pack_float32(v, offset)}});
-    if (c.name.rfind("res_", 0) == 0) labels.push_back(c.name.substr(4));
+    columns.push_back({{"name", name}, {"offset", offset}, {"data", pack_float32(v, offset)}});
+    if (name.rfind("res_", 0) == 0) labels.push_back(name.substr(4));
   }
   json runs = json::array();
-  for (const auto& r : status_runs(t.status, names)) runs.push_back({r.first, r.count, r.status});
+  for (const auto& r : status_runs(t.status, t.column("cycle"), total, names)) runs.push_back({r.first, r.count, r.status});
   json phases = json::array();
   for (const auto& p : d.phases) {
     json fx = json::array();
     for (const auto& f : p.fixtures) fx.push_back(fixture_json(f, d.slack));
     phases.push_back({{"name", p.name}, {"first", p.first_cycle}, {"count", p.cycles}, {"fixtures", fx}});
   }
-  const json page = {{"title", d.title}, {"rate_hz", d.rate_hz}, {"cycles", t.cycles()}, {"rows", kept.size()},
+  const json page = {{"title", d.title}, {"rate_hz", d.rate_hz}, {"cycles", total}, {"rows", kept.size()},
                      {"stride", stride}, {"robot", robot_json(d)}, {"phases", phases}, {"labels", labels},
                      {"status_names", names}, {"status", base64(status_bytes)}, {"runs", runs}, {"columns", columns}};
   return escape_markup(page.dump(-1, ' ', false, json::error_handler_t::replace));

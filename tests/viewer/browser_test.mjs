@@ -141,7 +141,7 @@ async function checkPage(browser, name) {
   if (shots) {
     mkdirSync(shots, { recursive: true });
     await page.evaluate((c) => window.vfixViewer.seek(c), Math.floor(n * 0.6));
-    await page.screenshot({ path: join(shots, `viewer_${name}.png`), fullPage: true });
+    await page.screenshot({ path: join(shots, `viewer_${name}.png`) });
   }
   if (errors.length) fail(name, `console errors: ${errors.join(" | ")}`);
   await page.close();

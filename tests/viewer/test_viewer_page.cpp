@@ -1,15 +1,18 @@
-// The viewer page writer: CSV records read back with RFC 4180 quoting, base64 against the
+// The viewer page writer: trajectory CSVs read back (RFC 4180 quoting), base64 against the
 // RFC 4648 vectors, the kept cycles and their worst values, and the page data: names with
 // markup never reach the page as markup, and the packed columns decode to the run's values.
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "../../src/viewer/decimate.hpp"
+#include "vfix/viewer/trajectory_csv.hpp"
 #include "vfix/viewer/viewer.hpp"
 
 using namespace vfix;
@@ -51,14 +54,13 @@ RobotModel two_joint_robot() {
 
 TrajectoryTable table(std::size_t n) {
   TrajectoryTable t;
-  for (const char* c : {"cycle", "tip_x", "tip_y", "tip_z", "axis_x", "axis_y", "axis_z", "solve_us", "cycle_us",
-                        "qp_iterations", "in_dx", "in_dy", "in_dz", "q_j1", "res_guide"})
-    t.columns.push_back({c, std::vector<double>(n, 0.0)});
-  t.columns.push_back({"q_" + hostile, std::vector<double>(n, 0.0)});
+  t.names = {"cycle", "tip_x", "tip_y", "tip_z", "axis_x", "axis_y", "axis_z", "solve_us", "cycle_us",
+             "qp_iterations", "in_dx", "in_dy", "in_dz", "q_j1", "res_guide", "q_" + hostile};
+  t.columns.assign(t.names.size(), std::vector<double>(n, 0.0));
   for (std::size_t k = 0; k < n; ++k) {
-    t.columns[0].values[k] = static_cast<double>(k);
-    t.columns[1].values[k] = 0.7 + 1e-6 * static_cast<double>(k);  // tip_x: µm steps at 0.7 m
-    t.columns[14].values[k] = k == 37 ? 5e-6 : -1e-6;               // one violated cycle
+    t.columns[0][k] = static_cast<double>(k);
+    t.columns[1][k] = 0.7 + 1e-6 * static_cast<double>(k);  // tip_x: µm steps at 0.7 m
+    t.columns[14][k] = k == 37 ? 5e-6 : -1e-6;               // one violated cycle
     t.phase.push_back("p");
     t.status.push_back(k >= 50 && k < 60 ? "infeasible" : "ok");
   }
@@ -67,13 +69,29 @@ TrajectoryTable table(std::size_t n) {
 
 }  // namespace
 
-TEST_CASE("CSV records: RFC 4180 quoting undone") {
-  using V = std::vector<std::string>;
-  CHECK(split_csv_record("a,b,,c") == V{"a", "b", "", "c"});
-  CHECK(split_csv_record("\"el,bow\",\"say \"\"hi\"\"\",x") == V{"el,bow", "say \"hi\"", "x"});
-  CHECK(split_csv_record("") == V{""});
-  CHECK_THROWS_WITH(split_csv_record("\"open,x"), Catch::Contains("not closed"));
-  CHECK_THROWS_WITH(split_csv_record("\"a\"b"), Catch::Contains("after a closing quote"));
+TEST_CASE("trajectory CSV read back: quoted names, empty residuals, bad cells named") {
+  const std::string path = "viewer_test_trajectory.csv";
+  {
+    std::ofstream f(path);
+    f << "cycle,t,phase,status,\"q_el,bow\",res_a,conflict\n0,0,p,ok,0.5,,\n1,0.001,p,infeasible,-inf,1e-6,a+b\n";
+  }
+  const TrajectoryTable t = load_trajectory_csv(path);
+  CHECK(t.rows() == 2);
+  CHECK(t.column("q_el,bow")[0] == 0.5);
+  CHECK(std::isinf(t.column("q_el,bow")[1]));
+  CHECK(std::isnan(t.column("res_a")[0]));
+  CHECK(t.conflict[1] == "a+b");
+  {
+    std::ofstream f(path);
+    f << "cycle,phase,status\n0,p,ok\nx,p,ok\n";
+  }
+  CHECK_THROWS_WITH(load_trajectory_csv(path), Catch::Contains("line 3: column 'cycle': expected a number, got 'x'"));
+  {
+    std::ofstream f(path);
+    f << "cycle,phase\n0,p\n";
+  }
+  CHECK_THROWS_WITH(load_trajectory_csv(path), Catch::Contains("no 'status' column"));
+  std::remove(path.c_str());
 }
 
 TEST_CASE("base64: the RFC 4648 test vectors") {
@@ -84,21 +102,27 @@ TEST_CASE("base64: the RFC 4648 test vectors") {
 
 TEST_CASE("kept cycles: every stride-th, each status change, the last; worst values kept") {
   const TrajectoryTable t = table(100);
-  const auto kept = viewer_detail::kept_cycles(t, 40);
+  const auto kept = viewer_detail::kept_rows(t, 40);
   CHECK(kept == std::vector<std::size_t>{0, 40, 50, 60, 80, 99});
-  const auto worst = viewer_detail::decimate(t.find("res_guide")->values, kept, true);
+  const auto worst = viewer_detail::decimate(t.column("res_guide"), kept, true);
   CHECK(worst[0] == 5e-6);   // cycle 37 lies in the row of cycle 0 (0 … 39)
   CHECK(worst[1] == -1e-6);
-  const auto sample = viewer_detail::decimate(t.find("tip_x")->values, kept, false);
-  CHECK(sample[2] == t.find("tip_x")->values[50]);
+  const auto sample = viewer_detail::decimate(t.column("tip_x"), kept, false);
+  CHECK(sample[2] == t.column("tip_x")[50]);
   const std::vector<double> gaps = {std::nan(""), std::nan(""), 1.0};
   const auto g = viewer_detail::decimate(gaps, {0, 2}, true);
   CHECK(std::isnan(g[0]));
   CHECK(g[1] == 1.0);
-  const auto runs = viewer_detail::status_runs(t.status, {"ok", "infeasible"});
+  const auto runs = viewer_detail::status_runs(t.status, t.column("cycle"), 100, {"ok", "infeasible"});
   REQUIRE(runs.size() == 1);
   CHECK(runs[0].first == 50);
   CHECK(runs[0].count == 10);
+  // Rows that skip cycles (--every 5): a run covers the cycles up to the next row's.
+  const std::vector<double> sparse = {0, 5, 10, 15};
+  const auto r5 = viewer_detail::status_runs({"ok", "hold", "hold", "ok"}, sparse, 20, {"ok", "hold"});
+  REQUIRE(r5.size() == 1);
+  CHECK(r5[0].first == 5);
+  CHECK(r5[0].count == 10);
 }
 
 TEST_CASE("page data: markup in names is escaped and read back exactly") {
@@ -139,14 +163,14 @@ TEST_CASE("page data: packed columns decode to the kept cycles' values") {
   d.trajectory = &t;
   d.max_rows = 40;
   const auto j = nlohmann::json::parse(viewer_json(d));
-  const auto kept = viewer_detail::kept_cycles(t, 3);
+  const auto kept = viewer_detail::kept_rows(t, 3);
   REQUIRE(j["rows"] == kept.size());
   for (const auto& c : j["columns"]) {
     if (c["name"] != "tip_x" && c["name"] != "cycle") continue;
     const auto v = floats(c["data"].get<std::string>());
     REQUIRE(v.size() == kept.size());
     for (std::size_t i = 0; i < kept.size(); ++i) {
-      const double want = t.find(c["name"].get<std::string>())->values[kept[i]];
+      const double want = t.column(c["name"].get<std::string>())[kept[i]];
       CHECK(std::abs(v[i] + c["offset"].get<double>() - want) <= 1e-11);  // float32 of offsets below 1e-4: about 6e-12
     }
   }
@@ -158,8 +182,9 @@ TEST_CASE("page data: a missing column or a short column is refused") {
   ViewerData d;
   d.robot = &robot;
   d.trajectory = &t;
-  t.columns.back().values.pop_back();
+  t.columns.back().pop_back();
   CHECK_THROWS_WITH(viewer_json(d), Catch::Contains("has 9 values, expected 10"));
   t.columns.pop_back();
+  t.names.pop_back();
   CHECK_THROWS_WITH(viewer_json(d), Catch::Contains("no column 'q_elbow"));
 }

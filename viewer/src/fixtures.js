@@ -15,7 +15,7 @@ function translucent(opacity = 0.18) {
 
 function marker(position) {
   const g = new THREE.BufferGeometry().setAttribute("position", new THREE.Float32BufferAttribute(position.toArray(), 3));
-  return new THREE.Points(g, new THREE.PointsMaterial({ color: 0x888888, size: 9, sizeAttenuation: false }));
+  return new THREE.Points(g, new THREE.PointsMaterial({ color: 0x888888, size: 9, sizeAttenuation: false, transparent: true }));
 }
 
 function ball(center, radius, material) {

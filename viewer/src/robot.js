@@ -3,8 +3,8 @@
 // sphere at each joint, and the tool shaft ending at the tip.
 import * as THREE from "three";
 
-// Every mesh material is the same shader (Lambert, double-sided): software WebGL compiles
-// each distinct shader for hundreds of milliseconds, so a page opens faster with one.
+// Every material is transparent and every mesh one shader (Lambert, double-sided): software
+// WebGL compiles each distinct shader for hundreds of milliseconds, so the page opens faster.
 const LINK_COLOUR = 0x8a9bb0, JOINT_COLOUR = 0x44546a, SHAFT_COLOUR = 0xc0c0c0, TIP_COLOUR = 0x1f77b4;
 
 export function jointMotion(joint, q) {
@@ -31,12 +31,15 @@ export function linkFrames(robot, qOfJoint) {
 }
 
 export class RobotView {
-  constructor(robot, scale) {
+  constructor(robot) {
     this.robot = robot;
     this.group = new THREE.Group();
-    const radius = Math.max(scale * 0.004, 1e-5);
-    this.linkMaterial = new THREE.MeshLambertMaterial({ color: LINK_COLOUR, side: THREE.DoubleSide });
-    const jointMaterial = new THREE.MeshLambertMaterial({ color: JOINT_COLOUR, side: THREE.DoubleSide });
+    // Links 1.2 % of the robot's size thick (its joint origins at q = 0).
+    const box = new THREE.Box3();
+    for (const f of linkFrames(robot, () => 0)) box.expandByPoint(new THREE.Vector3().setFromMatrixPosition(f));
+    const radius = Math.max(box.getSize(new THREE.Vector3()).length() * 0.012, 1e-4);
+    this.linkMaterial = new THREE.MeshLambertMaterial({ color: LINK_COLOUR, side: THREE.DoubleSide, transparent: true });
+    const jointMaterial = new THREE.MeshLambertMaterial({ color: JOINT_COLOUR, side: THREE.DoubleSide, transparent: true });
     this.links = robot.joints.map(() => {
       const m = new THREE.Mesh(new THREE.CylinderGeometry(radius, radius, 1, 16), this.linkMaterial);
       this.group.add(m);
@@ -49,9 +52,9 @@ export class RobotView {
     });
     this.shaftLength = robot.shaft_length;
     this.shaft = new THREE.Mesh(new THREE.CylinderGeometry(1, 1, 1, 16),
-      new THREE.MeshLambertMaterial({ color: SHAFT_COLOUR, side: THREE.DoubleSide }));
+      new THREE.MeshLambertMaterial({ color: SHAFT_COLOUR, side: THREE.DoubleSide, transparent: true }));
     this.shaftRadius = robot.shaft_radius;
-    this.tip = new THREE.Mesh(new THREE.SphereGeometry(1, 16, 12), new THREE.MeshLambertMaterial({ color: TIP_COLOUR, emissive: TIP_COLOUR, side: THREE.DoubleSide }));
+    this.tip = new THREE.Mesh(new THREE.SphereGeometry(1, 16, 12), new THREE.MeshLambertMaterial({ color: TIP_COLOUR, emissive: TIP_COLOUR, side: THREE.DoubleSide, transparent: true }));
     this.group.add(this.shaft, this.tip);
   }
 

@@ -57,7 +57,7 @@ export class SceneView {
       this.render();
     });
 
-    this.robot = new RobotView(d.robot, size);
+    this.robot = new RobotView(d.robot);
     this.root.add(this.robot.group);
     this.addTrail();
     this.fixtures = d.phases.map((p) => {
@@ -81,7 +81,7 @@ export class SceneView {
     }
     const geometry = () => new THREE.BufferGeometry().setAttribute("position", new THREE.BufferAttribute(pts, 3));
     const all = new THREE.Line(geometry(), new THREE.LineBasicMaterial({ color: 0xb0b8c4, transparent: true, opacity: 0.9 }));
-    this.trail = new THREE.Line(geometry(), new THREE.LineBasicMaterial({ color: 0x1f77b4 }));
+    this.trail = new THREE.Line(geometry(), new THREE.LineBasicMaterial({ color: 0x1f77b4, transparent: true }));
     all.position.copy(this.origin);
     this.trail.position.copy(this.origin);
     this.root.add(all, this.trail);

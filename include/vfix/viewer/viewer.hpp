@@ -15,8 +15,9 @@
 #include <vector>
 
 #include "vfix/io/scenario.hpp"
+#include "vfix/io/scenario_runner.hpp"
+#include "vfix/io/trajectory.hpp"
 #include "vfix/kinematics/robot_model.hpp"
-#include "vfix/viewer/trajectory_table.hpp"
 
 namespace vfix {
 
@@ -33,16 +34,16 @@ struct ViewerPhase {
   std::vector<ViewerFixture> fixtures;
 };
 
-/// Everything the page shows. `trajectory` holds the columns of the trajectory CSV (cycle,
-/// q_<joint>, tip_*, axis_*, solve_us, cycle_us, qp_iterations, in_*, res_<label>; tremor_*
-/// and t are optional) and the per-cycle phase and status words.
+/// Everything the page shows. `trajectory` holds the columns of the trajectory (cycle,
+/// q_<joint>, tip_*, axis_*, solve_us, cycle_us, qp_iterations, in_*, res_<label>; the others
+/// are optional) and the per-row phase and status words; rows may skip cycles (--every).
 struct ViewerData {
   std::string title;                ///< shown as text, e.g. the scenario's file name
   const RobotModel* robot = nullptr;
   double rate_hz = 1000.0;          ///< control rate [Hz]
   double shaft_length = 0.03;       ///< drawn tool shaft behind the tip [m]
   double shaft_radius = 3e-4;       ///< its radius [m]
-  double slack = 1.1e-8;            ///< verification slack added to the allowance [m or rad]
+  double slack = 1.1e-8;            ///< verification slack added to the allowance [m or rad] (acceptance_threshold)
   std::vector<ViewerPhase> phases;
   const TrajectoryTable* trajectory = nullptr;
   /// At most about this many rows reach the page: every stride-th cycle (stride =
@@ -50,8 +51,12 @@ struct ViewerData {
   std::size_t max_rows = 20000;
 };
 
-/// The phases of a scenario (names, cycle ranges, fixtures; allowances 0).
-std::vector<ViewerPhase> viewer_phases(const Scenario& scenario);
+/// The page of a run of `scenario` on `robot` (from load_robot): its phases and fixtures, each
+/// fixture's allowance from `report` when given (run_scenario's), else computed at the tool
+/// state of the phase's first row (fixture_allowance), the rate and the verification slack.
+/// Keeps pointers to `robot` and `trajectory`. @throws ScenarioError if a fixture cannot be built.
+ViewerData viewer_data(const Scenario& scenario, const RobotModel& robot, const TrajectoryTable& trajectory,
+                       const RunReport* report = nullptr);
 
 /// Writes the page. @throws std::invalid_argument if a required column is missing, a column
 /// length differs from the status count, or robot/trajectory is null.
