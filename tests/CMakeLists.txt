@@ -48,6 +48,7 @@ target_link_libraries(vfix_tests_realtime PRIVATE Eigen3::Eigen Catch2::Catch2 T
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt)
   add_subdirectory(reliability)
 endif()
+add_subdirectory(viewer)
 option(VFIX_BUILD_FUZZ "Build the libFuzzer targets (clang only; see fuzz/CMakeLists.txt)" OFF)
 if(VFIX_BUILD_FUZZ AND EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz ${PROJECT_BINARY_DIR}/fuzz)

@@ -33,10 +33,11 @@ constexpr double kProgressAfter_s = 2.0;
 
 const CommandSpec kRunSpec{
     "run",
-    "SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet] [--every N] [--progress] [--strict] [--dump-failures DIR]"
-    " [--realtime]",
+    "SCENARIO.yaml [--out TRAJ.csv] [--html RUN.html] [--json] [--quiet] [--every N] [--progress] [--strict]\n"
+    "       [--dump-failures DIR] [--realtime]",
     "Runs the scenario on the simulated loopback driver and prints a summary (format: docs/scenario-format.md).",
     {{"out", "TRAJ.csv", "write the trajectory CSV (one row per cycle, RFC 4180 quoting)"},
+     {"html", "RUN.html", "write the viewer page: the run in 3-D with its time plots (docs/viewer.md)"},
      {"json", "", "print the summary as one JSON object on stdout"},
      {"quiet", "", "print no summary; with --json only the JSON (warnings still go to stderr)"},
      {"every", "N", "write every N-th cycle to the CSV (cycles 0, N, 2N, ...); the summary covers all"},
@@ -91,7 +92,8 @@ int strict_verdict(const RunReport& r) {
   return 1;
 }
 
-RunOptions run_options(const Args& a, std::optional<CsvTrajectorySink>& csv, bool& progress_drawn) {
+RunOptions run_options(const Args& a, std::optional<CsvTrajectorySink>& csv, std::optional<TableTrajectorySink>& page,
+                       TrajectoryTable& table, bool& progress_drawn) {
   RunOptions options;
   if (const auto every = a.value("every")) options.every = Args::parse_integer("every", *every, 1, 1'000'000'000);
   if (const auto out = a.value("out")) {
@@ -102,6 +104,7 @@ RunOptions run_options(const Args& a, std::optional<CsvTrajectorySink>& csv, boo
     }
     options.sinks.push_back(&*csv);
   }
+  if (a.value("html")) options.sinks.push_back(&page.emplace(table));
   options.progress = progress_display(a, progress_drawn);
   options.warning = [](const std::string& w) { std::fprintf(stderr, "vfix run: warning: %s\n", w.c_str()); };
   options.strict_units = a.flag("strict");
@@ -120,8 +123,10 @@ int cmd_run(const ArgList& args) {
   if (a.positional().size() != 1) throw UsageError("expected one scenario file: vfix run " + kRunSpec.synopsis);
   const Scenario s = load_scenario(a.positional()[0]);
   std::optional<CsvTrajectorySink> csv;
+  std::optional<TableTrajectorySink> page;
+  TrajectoryTable table;
   bool progress_drawn = false;
-  RunOptions options = run_options(a, csv, progress_drawn);
+  RunOptions options = run_options(a, csv, page, table, progress_drawn);
   std::optional<MeasuredClock> wall;
   if (a.flag("realtime")) {
     options.clock = &wall.emplace(static_cast<std::size_t>(s.total_cycles()));
@@ -130,7 +135,8 @@ int cmd_run(const ArgList& args) {
     if (!a.flag("quiet")) std::fprintf(stderr, "vfix run: --realtime: %s\n", sched.message.c_str());
   }
   const RunReport report = run_scenario(s, options);
-  if (!csv && !a.flag("quiet") && !a.flag("json"))
+  if (const auto html = a.value("html")) write_html_page(*html, s, table, &report);
+  if (!csv && !page && !a.flag("quiet") && !a.flag("json"))
     std::fprintf(stderr, "vfix run: note: no --out given, the trajectory is not written\n");
   if (progress_drawn) {
     draw_progress({report.cycles, report.cycles, "done", report.wall_s});

@@ -13,8 +13,9 @@ constexpr const char* kUsage =
     "usage: vfix <command> [options]      (vfix <command> --help lists its options)\n"
     "  info ROBOT.urdf [--base LINK] [--tip LINK] [--json]\n"
     "  fk   ROBOT.urdf --tip LINK [--base LINK] --q v1,v2,... [--point x,y,z] [--json]\n"
-    "  run  SCENARIO.yaml [--out TRAJ.csv] [--json] [--quiet] [--every N] [--progress] [--strict]\n"
-    "       [--dump-failures DIR]\n"
+    "  run  SCENARIO.yaml [--out TRAJ.csv] [--html RUN.html] [--json] [--quiet] [--every N] [--progress]\n"
+    "       [--strict] [--dump-failures DIR]\n"
+    "  view TRAJ.csv --scenario SCENARIO.yaml --html RUN.html\n"
     "  qp   PROBLEM.json [--solver active-set|nlopt]\n"
     "  vfix --version\n";
 
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
     if (command == "fk") return cmd_fk(args);
     if (command == "qp") return cmd_qp(args);
     if (command == "run") return cmd_run(args);
+    if (command == "view") return cmd_view(args);
     if (command == "--version" || command == "-V") {
       std::printf("vfix %s\n", VFIX_VERSION);
       return 0;
