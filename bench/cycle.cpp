@@ -88,8 +88,8 @@ std::vector<std::unique_ptr<Fixture>> surgical_stack(const Geometry& g, int face
   f.push_back(std::make_unique<PortRcmFixture>(g.port, 2.5e-5, port));
   FixtureOptions eye = port;
   eye.label = "eye";
-  f.push_back(std::make_unique<SphereFixture>(g.eye_center, g.eye_radius, SphereMode::inside,
-                                              g.eye_margin, 1e-5, eye));
+  f.push_back(std::make_unique<SphereFixture>(
+      SphereSettings{.center = g.eye_center, .radius = g.eye_radius, .offset = g.eye_margin, .epsilon = 1e-5}, eye));
   return f;
 }
 
@@ -101,8 +101,8 @@ struct RunResult {
 };
 
 /// Drives the tip round a circle (radius `r` m, period 4 s at 1 kHz) in the plane ⊥ shaft.
-RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig cfg,
-              int cycles, double r = 0.0015) {
+RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig cfg, int cycles,
+              double r = 0.0015) {
   CycleSolver solver(*task.model, std::move(fixtures), cfg);
   VecX q = task.q0;
   const Vec3 u = task.axis0.unitOrthogonal(), v = task.axis0.cross(u);
@@ -140,16 +140,16 @@ RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fixtures, 
 
 void print_header(const char* title) {
   std::printf("\n%s\n", title);
-  std::printf("%-34s %8s %9s %9s %9s %9s %9s %7s %7s %12s\n", "case", "cycles", "median", "p99",
-              "p99.9", "max", "solve_med", "rows", "holds", "worst_res");
-  std::printf("%-34s %8s %9s %9s %9s %9s %9s %7s %7s %12s\n", "", "", "[µs]", "[µs]", "[µs]",
-              "[µs]", "[µs]", "(mean)", "", "[µm]");
+  std::printf("%-34s %8s %9s %9s %9s %9s %9s %7s %7s %12s\n", "case", "cycles", "median", "p99", "p99.9", "max",
+              "solve_med", "rows", "holds", "worst_res");
+  std::printf("%-34s %8s %9s %9s %9s %9s %9s %7s %7s %12s\n", "", "", "[µs]", "[µs]", "[µs]", "[µs]", "[µs]", "(mean)",
+              "", "[µm]");
 }
 
 void print_row(const std::string& name, const RunResult& r, double ratio_to, const char* ratio_name) {
-  std::printf("%-34s %8d %9.2f %9.2f %9.2f %9.1f %9.2f %7.1f %7d %12.4g", name.c_str(), r.cycles,
-              r.cycle_us.median, r.cycle_us.p99, r.cycle_us.p999, r.cycle_us.max, r.solve_us.median,
-              r.mean_rows, r.holds, r.worst_residual * 1e6);
+  std::printf("%-34s %8d %9.2f %9.2f %9.2f %9.1f %9.2f %7.1f %7d %12.4g", name.c_str(), r.cycles, r.cycle_us.median,
+              r.cycle_us.p99, r.cycle_us.p999, r.cycle_us.max, r.solve_us.median, r.mean_rows, r.holds,
+              r.worst_residual * 1e6);
   if (ratio_to > 0) std::printf("   %.2fx %s", r.cycle_us.median / ratio_to, ratio_name);
   std::printf("\n");
 }

@@ -50,8 +50,10 @@ class CycleSequence {
       }
     for (int k = 0; k < 3; ++k) {
       Eigen::Matrix<double, 3, 6> M = Eigen::Matrix<double, 3, 6>::Zero();
-      if (k == 0) M.leftCols(3).setIdentity();          // tip position (dot fixture)
-      else if (k == 1) M.rightCols(3).setIdentity();    // rotation (direction-like)
+      if (k == 0)
+        M.leftCols(3).setIdentity();  // tip position (dot fixture)
+      else if (k == 1)
+        M.rightCols(3).setIdentity();  // rotation (direction-like)
       else
         for (int i = 0; i < 3; ++i)
           for (int j = 0; j < 6; ++j) M(i, j) = (j < 3 ? 1.0 : 0.1) * N(rng);
@@ -113,12 +115,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 void run_table(int problems, std::uint64_t seed, int repeats) {
   std::printf("QP solver benchmark: %d slowly changing cycle-shaped QPs per row (seed %llu)\n", problems,
               static_cast<unsigned long long>(seed));
-  std::printf("times per solve in microseconds (median / p99), each solver in its own pass over the\n"
-              "sequence (the problem is rebuilt before every solve, as in the cycle); cold and warm:\n"
-              "best of %d passes by median, against other load; SLSQP: one pass, from the previous x\n\n",
-              repeats);
-  std::printf("%2s %5s | %15s | %15s | %17s | %8s | %9s %9s | %6s | %s\n", "n", "rows", "cold med/p99",
-              "warm med/p99", "SLSQP med/p99", "SLSQP/wm", "it cold", "it warm", "active", "check");
+  std::printf(
+      "times per solve in microseconds (median / p99), each solver in its own pass over the\n"
+      "sequence (the problem is rebuilt before every solve, as in the cycle); cold and warm:\n"
+      "best of %d passes by median, against other load; SLSQP: one pass, from the previous x\n\n",
+      repeats);
+  std::printf("%2s %5s | %15s | %15s | %17s | %8s | %9s %9s | %6s | %s\n", "n", "rows", "cold med/p99", "warm med/p99",
+              "SLSQP med/p99", "SLSQP/wm", "it cold", "it warm", "active", "check");
   for (int n : {6, 7}) {
     for (int fixtures : {1, 2, 3}) {
       const CycleSequence seq(n, fixtures, seed + static_cast<std::uint64_t>(10 * n + fixtures));
@@ -222,9 +225,12 @@ int main(int argc, char** argv) {
   int problems = 4000, repeats = 3;
   std::uint64_t seed = 1;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--problems") && i + 1 < argc) problems = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    if (!std::strcmp(argv[i], "--problems") && i + 1 < argc)
+      problems = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--gbench")) {
       int gargc = argc - i;
       argv[i] = argv[0];

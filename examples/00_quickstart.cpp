@@ -13,8 +13,7 @@
 int main() {
   using namespace vfix;
   // 1. The robot, from the shipped URDF (base_link → tool_tip, 6 DOF).
-  const RobotModel robot =
-      load_urdf_file(VFIX_DATA_DIR "/urdf/retinal_robot.urdf", "tool_tip");
+  const RobotModel robot = load_urdf_file(VFIX_DATA_DIR "/urdf/retinal_robot.urdf", "tool_tip");
   VecX q = VecX::Zero(robot.dof());
   q[3] = -20.0 * M_PI / 180.0;  // RCM pitch −20°
 
@@ -30,8 +29,10 @@ int main() {
   //    the 12 mm eye.
   std::vector<std::unique_ptr<Fixture>> fixtures;
   fixtures.push_back(std::make_unique<PortRcmFixture>(port, 25e-6, FixtureOptions{.label = "port"}));
-  fixtures.push_back(std::make_unique<SphereFixture>(eye_center, 0.012, SphereMode::inside, 0.001,
-                                                     1e-5, FixtureOptions{.label = "eye"}));
+  fixtures.push_back(std::make_unique<SphereFixture>(
+      SphereSettings{
+          .center = eye_center, .radius = 0.012, .mode = SphereMode::inside, .offset = 0.001, .epsilon = 1e-5},
+      FixtureOptions{.label = "eye"}));
 
   // 3. The cycle of Eq. (1) at 1 kHz, in exact mode (nonlinear accuracy at QP speed).
   CycleConfig config;

@@ -28,8 +28,8 @@ int main(int argc, char** argv) {
   if (!csv) return 1;
   std::fprintf(csv, "mode,start_mm,cycle,phase,x_mm,y_mm,z_mm,err_mm,status,solve_us\n");
   std::printf("dot VF on the retinal robot, eps = %.0e m, 1 kHz; facets 12x12 (linear)\n", eps);
-  std::printf("%-9s %8s %8s %14s %14s %10s %10s\n", "mode", "start_mm", "cycles", "arrival_err_mm",
-              "pushed_err_mm", "solve_us", "cycle_us");
+  std::printf("%-9s %8s %8s %14s %14s %10s %10s\n", "mode", "start_mm", "cycles", "arrival_err_mm", "pushed_err_mm",
+              "solve_us", "cycle_us");
   const SolveMode modes[3] = {SolveMode::nonlinear, SolveMode::linear, SolveMode::exact};
   int failures = 0;
   for (SolveMode mode : modes) {

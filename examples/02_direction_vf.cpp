@@ -26,8 +26,8 @@ int main(int argc, char** argv) {
   if (!csv) return 1;
   std::fprintf(csv, "mode,start_deg,cycle,phase,axis_x,axis_y,axis_z,err_deg,status,solve_us\n");
   std::printf("direction VF on a Cartesian 6-DOF tool, target (1,1,0)/sqrt2, eps = %.0e rad, 1 kHz\n", eps);
-  std::printf("%-9s %9s %8s %15s %15s %10s %10s\n", "mode", "start_deg", "cycles", "arrival_err_deg",
-              "pushed_err_deg", "solve_us", "cycle_us");
+  std::printf("%-9s %9s %8s %15s %15s %10s %10s\n", "mode", "start_deg", "cycles", "arrival_err_deg", "pushed_err_deg",
+              "solve_us", "cycle_us");
   int failures = 0;
   for (SolveMode mode : {SolveMode::nonlinear, SolveMode::linear, SolveMode::exact}) {
     for (int i = 0; i < 6; ++i) {

@@ -31,8 +31,8 @@ int main(int argc, char** argv) {
   if (!csv) return 1;
   std::fprintf(csv, "mode,cycle,x_mm,y_mm,dist_um,along_mm,status,solve_us\n");
   std::printf("line VF on the planar three-link arm, eps = %.0e m, input 20 mm/s at 45 deg, 1 kHz\n", eps);
-  std::printf("%-9s %8s %16s %14s %12s %10s %10s\n", "mode", "arrive", "max_dist_um_after", "travel_mm",
-              "final_um", "solve_us", "cycle_us");
+  std::printf("%-9s %8s %16s %14s %12s %10s %10s\n", "mode", "arrive", "max_dist_um_after", "travel_mm", "final_um",
+              "solve_us", "cycle_us");
   int failures = 0;
   for (SolveMode mode : {SolveMode::nonlinear, SolveMode::linear, SolveMode::exact}) {
     FixtureOptions fo;

@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
   std::FILE* csv = std::fopen(csv_path(argc, argv, "06_sphere_vf").c_str(), "w");
   if (!csv) return 1;
   std::fprintf(csv, "mode,cycle,x_mm,y_mm,z_mm,surface_err_um,arc_deg,status,solve_us\n");
-  std::printf("sphere VF (surface, eps6 = 0) on the retinal robot, R = 12 mm, eps = %.0e m, input 5 mm/s along x\n", eps);
+  std::printf("sphere VF (surface, eps6 = 0) on the retinal robot, R = 12 mm, eps = %.0e m, input 5 mm/s along x\n",
+              eps);
   std::printf("%-9s %18s %12s %10s %10s\n", "mode", "max_surface_err_um", "arc_deg", "solve_us", "cycle_us");
   int failures = 0;
   for (SolveMode mode : {SolveMode::nonlinear, SolveMode::linear, SolveMode::exact}) {
@@ -34,7 +35,10 @@ int main(int argc, char** argv) {
     fo.label = "sphere";
     CycleConfig cfg;
     cfg.mode = mode;
-    CycleSolver solver(robot, one<SphereFixture>(c, R, SphereMode::surface, 0.0, eps, fo), cfg);
+    CycleSolver solver(
+        robot,
+        one<SphereFixture>(SphereSettings{.center = c, .radius = R, .mode = SphereMode::surface, .epsilon = eps}, fo),
+        cfg);
     const RunRecord r = run(solver, q0, cycles, [&](int, const ToolState&) {
       OperatorInput in;
       in.linear = Vec3(5e-6, 0, 0);

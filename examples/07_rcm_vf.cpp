@@ -35,8 +35,8 @@ int main(int argc, char** argv) {
   {
     VecX q0 = VecX::Zero(6);
     q0[4] = 30.0 * kDeg;  // pitch: the axis on the cone
-    setups.push_back({"cartesian", cartesian_tool(0.01, 50.0), q0, Vec3::UnitZ(), 30.0 * kDeg, 1e-6, 1e-3,
-                      2.0 * kDeg, 180});
+    setups.push_back(
+        {"cartesian", cartesian_tool(0.01, 50.0), q0, Vec3::UnitZ(), 30.0 * kDeg, 1e-6, 1e-3, 2.0 * kDeg, 180});
   }
   {
     VecX q0(6);
@@ -63,7 +63,13 @@ int main(int argc, char** argv) {
       fo.label = "rcm";
       CycleConfig cfg;
       cfg.mode = mode;
-      CycleSolver solver(robot, one<RcmConeFixture>(apex, ld, st.gamma, st.eps, st.delta, fo), cfg);
+      CycleSolver solver(
+          robot,
+          one<RcmConeFixture>(
+              RcmConeSettings{
+                  .apex = apex, .axis = ld, .half_angle = st.gamma, .epsilon = st.eps, .angle_epsilon = st.delta},
+              fo),
+          cfg);
       const RunRecord r = run(solver, st.q0, st.cycles, [&](int, const ToolState& s) {
         // Turning the axis about d̂ by α: the rotation vector ⊥ the shaft that does it,
         // α(d̂ − (d̂·l̂_t) l̂_t) (the roll about the shaft, which the retinal robot lacks, is

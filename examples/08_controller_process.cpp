@@ -34,9 +34,9 @@ using namespace vfix;
 
 namespace {
 
-constexpr double kFloorZ = -1e-3;        // the floor fixture [m]
-constexpr double kFloorEpsilon = 1e-5;   // its ε [m]
-constexpr double kDrainAfterInput = 0.2; // run on after the last message (the watchdog's hold) [s]
+constexpr double kFloorZ = -1e-3;         // the floor fixture [m]
+constexpr double kFloorEpsilon = 1e-5;    // its ε [m]
+constexpr double kDrainAfterInput = 0.2;  // run on after the last message (the watchdog's hold) [s]
 
 struct Options {
   double rate_hz = 1000.0;
@@ -55,13 +55,20 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument(a + ": expected a value");
       return argv[++i];
     };
-    if (a == "--rate") o.rate_hz = std::stod(value());
-    else if (a == "--duration") o.duration_s = std::stod(value());
-    else if (a == "--udp") o.udp_port = std::stoi(value());
-    else if (a == "--priority") o.priority = std::stoi(value());
-    else if (a == "--lock-memory") o.lock_memory = true;
-    else if (a == "--csv") o.csv = value();
-    else throw std::invalid_argument("unknown option " + a);
+    if (a == "--rate")
+      o.rate_hz = std::stod(value());
+    else if (a == "--duration")
+      o.duration_s = std::stod(value());
+    else if (a == "--udp")
+      o.udp_port = std::stoi(value());
+    else if (a == "--priority")
+      o.priority = std::stoi(value());
+    else if (a == "--lock-memory")
+      o.lock_memory = true;
+    else if (a == "--csv")
+      o.csv = value();
+    else
+      throw std::invalid_argument("unknown option " + a);
   }
   if (o.udp_port != 0 && o.duration_s <= 0.0) throw std::invalid_argument("--udp needs --duration");
   return o;
@@ -141,17 +148,18 @@ void log_telemetry(RealtimeLoop& loop, const RobotModel& robot, const std::strin
                    const std::atomic<bool>& stop, const InputLog& input, LoggerLog& log) {
   std::FILE* csv = std::fopen(path.c_str(), "w");
   if (csv == nullptr) throw std::runtime_error("cannot write " + path);
-  std::fprintf(csv, "cycle,time_s,status,stale_input,deadline_missed,wakeup_latency_us,cycle_us,"
-                    "input_x,input_y,input_z,tip_x,tip_y,tip_z\n");
+  std::fprintf(csv,
+               "cycle,time_s,status,stale_input,deadline_missed,wakeup_latency_us,cycle_us,"
+               "input_x,input_y,input_z,tip_x,tip_y,tip_z\n");
   LoopSample s;
   for (bool finished = false; !finished;) {
     finished = stop.load();  // one more drain after the loop has ended
     while (loop.telemetry().try_pop(s)) {
       const Vec3 tip = examples::state_at(robot, s.command.allFinite() ? s.command : s.measured).tip;
-      std::fprintf(csv, "%lld,%.6f,%s,%d,%d,%.2f,%.2f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
-                   static_cast<long long>(s.cycle), s.time_s, std::string(to_string(s.status)).c_str(),
-                   s.stale_input, s.deadline_missed, s.wakeup_latency_s * 1e6, s.cycle_time_s * 1e6,
-                   s.input.linear.x(), s.input.linear.y(), s.input.linear.z(), tip.x(), tip.y(), tip.z());
+      std::fprintf(csv, "%lld,%.6f,%s,%d,%d,%.2f,%.2f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", static_cast<long long>(s.cycle),
+                   s.time_s, std::string(to_string(s.status)).c_str(), s.stale_input, s.deadline_missed,
+                   s.wakeup_latency_s * 1e6, s.cycle_time_s * 1e6, s.input.linear.x(), s.input.linear.y(),
+                   s.input.linear.z(), tip.x(), tip.y(), tip.z());
       if (log.rows++ == 0) log.first_tip = tip;
       log.last_tip = tip;
       log.min_tip_z = std::min(log.min_tip_z, tip.z());
@@ -194,8 +202,8 @@ void print_summary(const RealtimeLoop& loop, const RealtimeStats& st, const Logg
               st.period_s.max * 1e6);
   std::printf("wake-up latency us: median %.2f p99 %.2f max %.2f\n", st.wakeup_latency_s.median * 1e6,
               st.wakeup_latency_s.p99 * 1e6, st.max_wakeup_latency_s * 1e6);
-  std::printf("cycle time us: median %.2f p99 %.2f max %.2f\n", st.cycle_time_s.median * 1e6,
-              st.cycle_time_s.p99 * 1e6, st.cycle_time_s.max * 1e6);
+  std::printf("cycle time us: median %.2f p99 %.2f max %.2f\n", st.cycle_time_s.median * 1e6, st.cycle_time_s.p99 * 1e6,
+              st.cycle_time_s.max * 1e6);
   const Vec3 d = log.last_tip - log.first_tip;
   std::printf("tip moved (%.1f, %.1f, %.1f) um; lowest z %.1f um (floor %.1f um)\n", d.x() * 1e6, d.y() * 1e6,
               d.z() * 1e6, log.min_tip_z * 1e6, kFloorZ * 1e6);

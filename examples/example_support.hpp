@@ -118,9 +118,9 @@ inline std::string csv_path(int argc, char** argv, const std::string& name) {
 
 /// One run of the cycle on an ideal loopback (q ← q + Δq), with per-cycle bookkeeping.
 struct RunRecord {
-  std::vector<VecX> q;          ///< after each cycle
-  std::vector<Vec3> tip, axis;  ///< after each cycle
-  std::vector<double> residual; ///< of fixture 0 after each cycle
+  std::vector<VecX> q;           ///< after each cycle
+  std::vector<Vec3> tip, axis;   ///< after each cycle
+  std::vector<double> residual;  ///< of fixture 0 after each cycle
   std::vector<CycleStatus> status;
   std::vector<double> solve_us, cycle_us;
   std::vector<int> rounds;
@@ -161,9 +161,12 @@ std::vector<std::unique_ptr<Fixture>> one(Args&&... args) {
 
 inline const char* mode_name(SolveMode m) {
   switch (m) {
-    case SolveMode::linear: return "linear";
-    case SolveMode::nonlinear: return "nonlinear";
-    case SolveMode::exact: return "exact";
+    case SolveMode::linear:
+      return "linear";
+    case SolveMode::nonlinear:
+      return "nonlinear";
+    case SolveMode::exact:
+      return "exact";
   }
   return "?";
 }

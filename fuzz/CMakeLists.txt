@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 7): URDF loading, scenario parsing, QP JSON. Built only with
+# libFuzzer targets: URDF loading, scenario parsing, QP JSON. Built only with
 # -DVFIX_BUILD_FUZZ=ON (hooked from tests/CMakeLists.txt) in a separate clang build directory:
 #     CC=clang-14 CXX=clang++-14 cmake -S . -B build/fuzz -DVFIX_BUILD_FUZZ=ON \
 #       -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer"

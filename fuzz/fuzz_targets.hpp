@@ -1,5 +1,5 @@
 #pragma once
-// The bodies of the fuzz targets (issue 7), shared by the libFuzzer entry points
+// The bodies of the fuzz targets, shared by the libFuzzer entry points
 // (fuzz/fuzz_*.cpp, clang only) and by the corpus replay test that every build runs
 // (tests/reliability/test_fuzz_corpus.cpp), so that each corpus and regression file is
 // checked by the ordinary test suite as well.
@@ -57,7 +57,8 @@ inline int urdf_one(const std::uint8_t* data, std::size_t size) {
     KinematicsWorkspace ws(model);
     VecX q = VecX::Zero(model.dof());
     for (int k = 0; k < model.dof(); ++k)
-      if (std::isfinite(model.lower_limits()[k])) q[k] = std::min(std::max(0.0, model.lower_limits()[k]), model.upper_limits()[k]);
+      if (std::isfinite(model.lower_limits()[k]))
+        q[k] = std::min(std::max(0.0, model.lower_limits()[k]), model.upper_limits()[k]);
     forward_kinematics(model, ws, q);
     Matrix6X jac(6, model.dof());
     point_jacobian(model, ws, static_cast<int>(model.links().size()) - 1, Vec3::Zero(), jac);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang-14, -fsanitize=fuzzer,address,undefined; the library is
-# instrumented too) and fuzzes each for a fixed time on its seed corpus (issue 7).
+# instrumented too) and fuzzes each for a fixed time on its seed corpus.
 #
 #   scripts/ci-fuzz.sh [SECONDS]        SECONDS per target (default: $VFIX_FUZZ_SECONDS or 60)
 #

@@ -11,13 +11,14 @@ packages=(
   # Python bindings (python/, docs/python.md), their tests, and the plot scripts.
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-yaml
   chromium   # the viewer's browser tests (tests/viewer/)
+  clang-format-14   # the style test (.clang-format)
 )
 # The viewer bundle (viewer/) needs node and npm; a node already on PATH is used as is
 # (Debian's nodejs conflicts with a node installed another way).
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   packages+=(nodejs npm)
 fi
-# Fuzzing and sanitizer builds (issue 7) use clang-14 and its runtime.
+# Fuzzing and sanitizer builds use clang-14 and its runtime.
 if [[ "${VFIX_WITH_FUZZ:-0}" == "1" ]]; then
   packages+=(clang-14 libclang-rt-14-dev)
 fi

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The long mode of the randomized safety-property runner (issue 7): ≥ 10^6 cycles.
+# The long mode of the randomized safety-property runner: ≥ 10^6 cycles.
 #
 #   scripts/property-long.sh [CASES]    CASES (default 1000000, about 7·10^6 cycles, ~2.5 min)
 #

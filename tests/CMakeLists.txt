@@ -44,7 +44,7 @@ target_compile_features(vfix_tests_realtime PRIVATE cxx_std_20)
 target_compile_definitions(vfix_tests_realtime PRIVATE $<$<BOOL:${VFIX_SANITIZED}>:VFIX_SANITIZED=1>)
 target_link_libraries(vfix_tests_realtime PRIVATE Eigen3::Eigen Catch2::Catch2 Threads::Threads vfix_warnings)
 
-# Reliability (issue 7): the property runner, and the fuzz targets behind VFIX_BUILD_FUZZ.
+# Reliability: the property runner, and the fuzz targets behind VFIX_BUILD_FUZZ.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt)
   add_subdirectory(reliability)
 endif()
@@ -58,3 +58,12 @@ file(GLOB packaging_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/packagin
 foreach(t ${packaging_tests})
   include(${t})
 endforeach()
+
+# Style: the sources as .clang-format formats them (registered where clang-format 14 exists;
+# scripts/install-deps.sh installs it). Other clang-format versions format a little differently.
+find_program(VFIX_CLANG_FORMAT NAMES clang-format-14)
+if(VFIX_CLANG_FORMAT)
+  add_test(NAME "style: the C++ sources are formatted as .clang-format says"
+    COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${VFIX_CLANG_FORMAT} -DROOT=${PROJECT_SOURCE_DIR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/style/check_format.cmake)
+endif()

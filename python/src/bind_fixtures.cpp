@@ -134,9 +134,12 @@ void bind_position_fixtures(py::module_& m) {
              const FixtureOptions o = options("sphere", 3, label, form, role, weight, facets, cons, rec);
              const SphereMode md = to_choice<SphereMode>(
                  mode, "sphere: mode", {{"inside", SphereMode::inside}, {"surface", SphereMode::surface}});
-             return std::make_shared<SphereFixture>(
-                 to_vec3(center, "sphere: center"), to_double(radius, "sphere: radius"), md,
-                 to_double(offset, "sphere: offset"), to_double(eps, "sphere: epsilon"), o);
+             return std::make_shared<SphereFixture>(SphereSettings{.center = to_vec3(center, "sphere: center"),
+                                                                   .radius = to_double(radius, "sphere: radius"),
+                                                                   .mode = md,
+                                                                   .offset = to_double(offset, "sphere: offset"),
+                                                                   .epsilon = to_double(eps, "sphere: epsilon")},
+                                                    o);
            }),
            py::arg("center"), py::arg("radius"), py::arg("epsilon"), py::kw_only(), py::arg("mode") = "inside",
            py::arg("offset") = 0.0, VFIX_OPTION_ARGS)
@@ -177,10 +180,13 @@ void bind_axis_fixtures(py::module_& m) {
                        py::handle label, py::handle form, py::handle role, py::handle weight, py::handle facets,
                        py::handle cons, py::handle rec) {
              const FixtureOptions o = options("rcm_cone", 3, label, form, role, weight, facets, cons, rec);
-             return std::make_shared<RcmConeFixture>(to_vec3(apex, "rcm_cone: apex"), to_vec3(axis, "rcm_cone: axis"),
-                                                     to_double(half, "rcm_cone: half_angle"),
-                                                     to_double(eps, "rcm_cone: epsilon"),
-                                                     to_double(angle_eps, "rcm_cone: angle_epsilon"), o);
+             return std::make_shared<RcmConeFixture>(
+                 RcmConeSettings{.apex = to_vec3(apex, "rcm_cone: apex"),
+                                 .axis = to_vec3(axis, "rcm_cone: axis"),
+                                 .half_angle = to_double(half, "rcm_cone: half_angle"),
+                                 .epsilon = to_double(eps, "rcm_cone: epsilon"),
+                                 .angle_epsilon = to_double(angle_eps, "rcm_cone: angle_epsilon")},
+                 o);
            }),
            py::arg("apex"), py::arg("axis"), py::arg("half_angle"), py::arg("angle_epsilon"), VFIX_COMMON_ARGS)
       .def_property_readonly("apex", [](const RcmConeFixture& f) { return Vec3(f.apex()); })

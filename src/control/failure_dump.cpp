@@ -49,8 +49,7 @@ void write_failure_dump(const std::string& path, const FailureDump& dump) {
   if (!out) throw std::invalid_argument(path + ": write failed");
 }
 
-std::vector<std::string> write_failure_dumps(const std::string& prefix,
-                                             std::span<const FailureDump> dumps) {
+std::vector<std::string> write_failure_dumps(const std::string& prefix, std::span<const FailureDump> dumps) {
   std::vector<std::string> paths;
   for (const FailureDump& d : dumps) {
     paths.push_back(prefix + std::to_string(d.cycle) + ".json");

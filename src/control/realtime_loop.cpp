@@ -27,8 +27,7 @@ std::string lock_memory(SchedulingReport& report) {
     prefault_stack();
     return "mlockall: memory locked";
   }
-  return std::string("mlockall: not permitted (") + std::strerror(errno) +
-         "); pages may fault in the loop";
+  return std::string("mlockall: not permitted (") + std::strerror(errno) + "); pages may fault in the loop";
 }
 
 std::string set_fifo(int priority, SchedulingReport& report) {
@@ -40,8 +39,8 @@ std::string set_fifo(int priority, SchedulingReport& report) {
     report.priority = priority;
     return "SCHED_FIFO: priority " + std::to_string(priority);
   }
-  return "SCHED_FIFO priority " + std::to_string(priority) + ": not permitted (" +
-         std::strerror(rc) + "); normal scheduling";
+  return "SCHED_FIFO priority " + std::to_string(priority) + ": not permitted (" + std::strerror(rc) +
+         "); normal scheduling";
 }
 
 }  // namespace
@@ -50,8 +49,8 @@ SchedulingReport apply_realtime_settings(const RealtimeSettings& settings) {
   SchedulingReport report;
   report.message = settings.lock_memory ? lock_memory(report) : "mlockall: not requested";
   report.message += "; ";
-  report.message += settings.priority > 0 ? set_fifo(settings.priority, report)
-                                          : "SCHED_FIFO: not requested (normal scheduling)";
+  report.message +=
+      settings.priority > 0 ? set_fifo(settings.priority, report) : "SCHED_FIFO: not requested (normal scheduling)";
   return report;
 }
 
@@ -61,8 +60,8 @@ void validate(const RealtimeSettings& settings) {
   const int lo = sched_get_priority_min(SCHED_FIFO), hi = sched_get_priority_max(SCHED_FIFO);
   if (settings.priority != 0 && (settings.priority < lo || settings.priority > hi))
     throw std::invalid_argument(
-        "realtime loop: priority: expected 0 (normal scheduling) or a SCHED_FIFO priority in [" +
-        std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(settings.priority));
+        "realtime loop: priority: expected 0 (normal scheduling) or a SCHED_FIFO priority in [" + std::to_string(lo) +
+        ", " + std::to_string(hi) + "], got " + std::to_string(settings.priority));
   if (settings.telemetry_capacity == 0)
     throw std::invalid_argument("realtime loop: telemetry_capacity: expected at least 1 slot, got 0");
   if (settings.max_cycles < 0)

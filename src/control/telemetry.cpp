@@ -7,30 +7,48 @@ namespace vfix {
 
 std::string_view to_string(ControlStatus s) noexcept {
   switch (s) {
-    case ControlStatus::not_run: return "not_run";
-    case ControlStatus::ok: return "ok";
-    case ControlStatus::dead_band: return "dead_band";
-    case ControlStatus::hold: return "hold";
-    case ControlStatus::infeasible: return "infeasible";
-    case ControlStatus::verification_failed: return "verification_failed";
-    case ControlStatus::solver_failure: return "solver_failure";
-    case ControlStatus::invalid_input: return "invalid_input";
-    case ControlStatus::rejected: return "rejected";
-    case ControlStatus::fault: return "fault";
-    case ControlStatus::inactive: return "inactive";
+    case ControlStatus::not_run:
+      return "not_run";
+    case ControlStatus::ok:
+      return "ok";
+    case ControlStatus::dead_band:
+      return "dead_band";
+    case ControlStatus::hold:
+      return "hold";
+    case ControlStatus::infeasible:
+      return "infeasible";
+    case ControlStatus::verification_failed:
+      return "verification_failed";
+    case ControlStatus::solver_failure:
+      return "solver_failure";
+    case ControlStatus::invalid_input:
+      return "invalid_input";
+    case ControlStatus::rejected:
+      return "rejected";
+    case ControlStatus::fault:
+      return "fault";
+    case ControlStatus::inactive:
+      return "inactive";
   }
   return "unknown";
 }
 
 ControlStatus to_control_status(CycleStatus s) noexcept {
   switch (s) {
-    case CycleStatus::not_run: return ControlStatus::not_run;
-    case CycleStatus::ok: return ControlStatus::ok;
-    case CycleStatus::dead_band: return ControlStatus::dead_band;
-    case CycleStatus::infeasible: return ControlStatus::infeasible;
-    case CycleStatus::verification_failed: return ControlStatus::verification_failed;
-    case CycleStatus::solver_failure: return ControlStatus::solver_failure;
-    case CycleStatus::invalid_input: return ControlStatus::invalid_input;
+    case CycleStatus::not_run:
+      return ControlStatus::not_run;
+    case CycleStatus::ok:
+      return ControlStatus::ok;
+    case CycleStatus::dead_band:
+      return ControlStatus::dead_band;
+    case CycleStatus::infeasible:
+      return ControlStatus::infeasible;
+    case CycleStatus::verification_failed:
+      return ControlStatus::verification_failed;
+    case CycleStatus::solver_failure:
+      return ControlStatus::solver_failure;
+    case CycleStatus::invalid_input:
+      return ControlStatus::invalid_input;
   }
   return ControlStatus::solver_failure;  // an unknown status never counts as motion
 }

@@ -7,27 +7,32 @@ namespace vfix {
 
 std::string_view to_string(DriverReturn r) noexcept {
   switch (r) {
-    case DriverReturn::ok: return "ok";
-    case DriverReturn::error: return "error";
-    case DriverReturn::deactivate: return "deactivate";
+    case DriverReturn::ok:
+      return "ok";
+    case DriverReturn::error:
+      return "error";
+    case DriverReturn::deactivate:
+      return "deactivate";
   }
   return "unknown";
 }
 
 std::string_view to_string(LifecycleState s) noexcept {
   switch (s) {
-    case LifecycleState::unconfigured: return "unconfigured";
-    case LifecycleState::inactive: return "inactive";
-    case LifecycleState::active: return "active";
-    case LifecycleState::finalized: return "finalized";
+    case LifecycleState::unconfigured:
+      return "unconfigured";
+    case LifecycleState::inactive:
+      return "inactive";
+    case LifecycleState::active:
+      return "active";
+    case LifecycleState::finalized:
+      return "finalized";
   }
   return "unknown";
 }
 
 HardwareDriver::HardwareDriver(int dof) : dof_(dof) {
-  if (dof < 1)
-    throw std::invalid_argument("driver: expected at least one joint, got dof = " +
-                                std::to_string(dof));
+  if (dof < 1) throw std::invalid_argument("driver: expected at least one joint, got dof = " + std::to_string(dof));
 }
 
 DriverReturn HardwareDriver::configure() {
@@ -72,8 +77,7 @@ DriverReturn HardwareDriver::shutdown() {
 }
 
 DriverReturn HardwareDriver::read(double time_s, JointState& out) noexcept {
-  if (state_ != LifecycleState::active && state_ != LifecycleState::inactive)
-    return DriverReturn::error;
+  if (state_ != LifecycleState::active && state_ != LifecycleState::inactive) return DriverReturn::error;
   if (out.position.size() != dof_) return DriverReturn::error;
   const DriverReturn r = do_read(time_s, out);
   if (r != DriverReturn::ok) latched_ = true;

@@ -10,25 +10,26 @@ namespace vfix {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-[[noreturn]] void bad(const std::string& what) {
-  throw std::invalid_argument("loopback driver: " + what);
-}
+[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("loopback driver: " + what); }
 void require_nonnegative(double v, const char* name) {
   if (!(std::isfinite(v) && v >= 0.0))
     bad(std::string(name) + ": expected a finite value >= 0, got " + std::to_string(v));
 }
 void require_probability(double v, const char* name) {
-  if (!(v >= 0.0 && v <= 1.0))
-    bad(std::string(name) + ": expected a probability in [0, 1], got " + std::to_string(v));
+  if (!(v >= 0.0 && v <= 1.0)) bad(std::string(name) + ": expected a probability in [0, 1], got " + std::to_string(v));
 }
 }  // namespace
 
 std::string_view to_string(FaultKind k) noexcept {
   switch (k) {
-    case FaultKind::read_error: return "read_error";
-    case FaultKind::write_error: return "write_error";
-    case FaultKind::drop: return "drop";
-    case FaultKind::stall: return "stall";
+    case FaultKind::read_error:
+      return "read_error";
+    case FaultKind::write_error:
+      return "write_error";
+    case FaultKind::drop:
+      return "drop";
+    case FaultKind::stall:
+      return "stall";
   }
   return "unknown";
 }
@@ -47,8 +48,7 @@ void LoopbackRecording::reserve(int dof, int capacity) {
 }
 
 LoopbackDriver::LoopbackDriver(const VecX& initial, LoopbackSettings settings)
-    : HardwareDriver(static_cast<int>(initial.size())), settings_(std::move(settings)),
-      rng_(settings_.seed) {
+    : HardwareDriver(static_cast<int>(initial.size())), settings_(std::move(settings)), rng_(settings_.seed) {
   const LoopbackSettings& s = settings_;
   for (Eigen::Index k = 0; k < initial.size(); ++k)
     if (!std::isfinite(initial[k]))
@@ -66,8 +66,7 @@ LoopbackDriver::LoopbackDriver(const VecX& initial, LoopbackSettings settings)
   if (s.stall_rate > 0.0 && !(std::isfinite(s.stall_duration_s) && s.stall_duration_s > 0.0))
     bad("stall_duration_s: expected a positive duration with stall_rate > 0, got " +
         std::to_string(s.stall_duration_s));
-  if (s.record_capacity < 0)
-    bad("record_capacity: expected >= 0, got " + std::to_string(s.record_capacity));
+  if (s.record_capacity < 0) bad("record_capacity: expected >= 0, got " + std::to_string(s.record_capacity));
   for (std::size_t i = 0; i < s.faults.size(); ++i) {
     const FaultEvent& e = s.faults[i];
     const std::string where = "faults[" + std::to_string(i) + "]";
@@ -91,11 +90,11 @@ LoopbackDriver::LoopbackDriver(const VecX& initial, LoopbackSettings settings)
 
 void LoopbackDriver::replay(LoopbackRecording recording) {
   if (recording.size < 0 || recording.size > recording.capacity())
-    bad("replay: the recording's size " + std::to_string(recording.size) +
-        " exceeds its capacity " + std::to_string(recording.capacity()));
+    bad("replay: the recording's size " + std::to_string(recording.size) + " exceeds its capacity " +
+        std::to_string(recording.capacity()));
   if (recording.size > 0 && recording.measured.rows() != dof())
-    bad("replay: the recording has " + std::to_string(recording.measured.rows()) +
-        " joints, the driver " + std::to_string(dof()));
+    bad("replay: the recording has " + std::to_string(recording.measured.rows()) + " joints, the driver " +
+        std::to_string(dof()));
   replay_ = std::move(recording);
   replay_next_ = 0;
   replay_active_ = true;
@@ -114,17 +113,14 @@ bool LoopbackDriver::scheduled(FaultKind kind, double time_s) noexcept {
     if (schedule_[i].at > time_s) break;
     if (!fired_[i] && schedule_[i].kind == kind) {
       fired_[i] = 1;
-      if (kind == FaultKind::stall)
-        stall_until_ = std::max(stall_until_, schedule_[i].at + schedule_[i].duration);
+      if (kind == FaultKind::stall) stall_until_ = std::max(stall_until_, schedule_[i].at + schedule_[i].duration);
       return true;
     }
   }
   return false;
 }
 
-bool LoopbackDriver::random_event(double rate) noexcept {
-  return rate > 0.0 && uniform_(rng_) < rate;
-}
+bool LoopbackDriver::random_event(double rate) noexcept { return rate > 0.0 && uniform_(rng_) < rate; }
 
 void LoopbackDriver::open_slot(double time_s) noexcept {
   ++cycles_;
@@ -193,8 +189,7 @@ DriverReturn LoopbackDriver::do_read(double time_s, JointState& out) noexcept {
     for (Eigen::Index k = 0; k < x_.size(); ++k) {
       double v = x_[k];
       if (settings_.noise > 0.0) v += settings_.noise * gauss_(rng_);
-      if (settings_.quantization > 0.0)
-        v = settings_.quantization * std::round(v / settings_.quantization);
+      if (settings_.quantization > 0.0) v = settings_.quantization * std::round(v / settings_.quantization);
       last_measured_[k] = v;
     }
     last_stamp_ = time_s;
@@ -225,8 +220,7 @@ DriverReturn LoopbackDriver::do_write(const JointCommand& command) noexcept {
     rec_.events[static_cast<std::size_t>(slot_)] |= LoopbackRecording::wrote;
   }
   if (!command.position.allFinite()) return fail(0);
-  if (scheduled(FaultKind::write_error, last_time_) || random_event(settings_.write_error_rate))
-    return fail(0);
+  if (scheduled(FaultKind::write_error, last_time_) || random_event(settings_.write_error_rate)) return fail(0);
   if (scheduled(FaultKind::drop, last_time_) || random_event(settings_.drop_rate)) {
     ++dropped_;
     if (slot_ >= 0) rec_.events[static_cast<std::size_t>(slot_)] |= LoopbackRecording::dropped;
@@ -255,8 +249,7 @@ DriverReturn LoopbackDriver::replay_read(double time_s, JointState& out) noexcep
   const auto mark = [this](DriverReturn r) {
     if (slot_ >= 0) {
       rec_.read_return[static_cast<std::size_t>(slot_)] = r;
-      if (r != DriverReturn::ok)
-        rec_.events[static_cast<std::size_t>(slot_)] |= LoopbackRecording::read_failed;
+      if (r != DriverReturn::ok) rec_.events[static_cast<std::size_t>(slot_)] |= LoopbackRecording::read_failed;
     }
   };
   if (replay_next_ >= replay_.size) {
@@ -270,8 +263,7 @@ DriverReturn LoopbackDriver::replay_read(double time_s, JointState& out) noexcep
   mark(r);
   if (slot_ >= 0) {
     rec_.actual.col(slot_) = replay_.actual.col(i);
-    rec_.events[static_cast<std::size_t>(slot_)] |=
-        replay_.events[iu] & LoopbackRecording::stalled;
+    rec_.events[static_cast<std::size_t>(slot_)] |= replay_.events[iu] & LoopbackRecording::stalled;
   }
   in_cycle_stall_ = (replay_.events[iu] & LoopbackRecording::stalled) != 0;
   if (r != DriverReturn::ok) {

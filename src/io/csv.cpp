@@ -168,14 +168,16 @@ bool CsvReader::next(std::vector<std::string>& fields) {
     if (first != std::string::npos && text[first] != '#') break;
   }
   record_line_ = line_;
-  parse_record(text, [this](std::string& more) { return next_line(more); }, fields, record_line_);
+  parse_record(
+      text, [this](std::string& more) { return next_line(more); }, fields, record_line_);
   return true;
 }
 
 std::vector<std::string> split_csv_record(std::string_view text) {
   std::string copy(text);
   std::vector<std::string> fields;
-  parse_record(copy, [](std::string&) { return false; }, fields, 1);
+  parse_record(
+      copy, [](std::string&) { return false; }, fields, 1);
   return fields;
 }
 

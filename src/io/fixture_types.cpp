@@ -46,8 +46,8 @@ void parse_sphere(const Reader& r, const MapView& m, FixtureSpec& f) {
   f.center = point(r, m, "center", "the centre [x, y, z] in metres");
   f.radius = r.positive(m.require("radius", "a positive radius [m]"), m.child("radius"), " [m]");
   if (m.has("mode"))
-    f.mode = r.choice(m.get("mode"), m.child("mode"), {"inside", "surface"}) == 0 ? SphereMode::inside
-                                                                                  : SphereMode::surface;
+    f.mode =
+        r.choice(m.get("mode"), m.child("mode"), {"inside", "surface"}) == 0 ? SphereMode::inside : SphereMode::surface;
   if (m.has("offset"))
     f.offset = r.number(m.get("offset"), m.child("offset"), "a depth in [0, radius) = [0, " + fmt(f.radius) + ") m",
                         0.0, f.radius, false, true);
@@ -78,10 +78,17 @@ std::unique_ptr<Fixture> make_plane(const FixtureSpec& f) {
   return std::make_unique<PlaneFixture>(f.point, f.normal, f.side, f.epsilon, f.options);
 }
 std::unique_ptr<Fixture> make_sphere(const FixtureSpec& f) {
-  return std::make_unique<SphereFixture>(f.center, f.radius, f.mode, f.offset, f.epsilon, f.options);
+  return std::make_unique<SphereFixture>(
+      SphereSettings{.center = f.center, .radius = f.radius, .mode = f.mode, .offset = f.offset, .epsilon = f.epsilon},
+      f.options);
 }
 std::unique_ptr<Fixture> make_rcm_cone(const FixtureSpec& f) {
-  return std::make_unique<RcmConeFixture>(f.apex, f.axis, f.half_angle, f.epsilon, f.angle_epsilon, f.options);
+  return std::make_unique<RcmConeFixture>(RcmConeSettings{.apex = f.apex,
+                                                          .axis = f.axis,
+                                                          .half_angle = f.half_angle,
+                                                          .epsilon = f.epsilon,
+                                                          .angle_epsilon = f.angle_epsilon},
+                                          f.options);
 }
 std::unique_ptr<Fixture> make_port_rcm(const FixtureSpec& f) {
   return std::make_unique<PortRcmFixture>(f.point, f.epsilon, f.options);
@@ -89,16 +96,30 @@ std::unique_ptr<Fixture> make_port_rcm(const FixtureSpec& f) {
 
 const std::vector<FixtureTypeInfo>& table() {
   static const std::vector<FixtureTypeInfo> types = {
-    {FixtureType::dot, "dot", 3, false, kInf, false, {"point"}, parse_dot, make_dot},
-    {FixtureType::direction, "direction", 2, true, kPi, true, {"direction"}, parse_direction, make_direction},
-    {FixtureType::line, "line", 2, false, kInf, false, {"point", "direction"}, parse_line, make_line},
-    {FixtureType::spin, "spin", 0, true, kPi / 2, false, {"direction"}, parse_direction, make_spin},
-    {FixtureType::plane, "plane", 0, false, kInf, false, {"point", "normal", "side"}, parse_plane, make_plane},
-    {FixtureType::sphere, "sphere", 3, false, kInf, false, {"center", "radius", "mode", "offset"}, parse_sphere,
-     make_sphere},
-    {FixtureType::rcm_cone, "rcm_cone", 3, false, kInf, false, {"apex", "axis", "half_angle", "angle_epsilon"},
-     parse_rcm_cone, make_rcm_cone},
-    {FixtureType::port_rcm, "port_rcm", 2, false, kInf, false, {"point"}, parse_port_rcm, make_port_rcm},
+      {FixtureType::dot, "dot", 3, false, kInf, false, {"point"}, parse_dot, make_dot},
+      {FixtureType::direction, "direction", 2, true, kPi, true, {"direction"}, parse_direction, make_direction},
+      {FixtureType::line, "line", 2, false, kInf, false, {"point", "direction"}, parse_line, make_line},
+      {FixtureType::spin, "spin", 0, true, kPi / 2, false, {"direction"}, parse_direction, make_spin},
+      {FixtureType::plane, "plane", 0, false, kInf, false, {"point", "normal", "side"}, parse_plane, make_plane},
+      {FixtureType::sphere,
+       "sphere",
+       3,
+       false,
+       kInf,
+       false,
+       {"center", "radius", "mode", "offset"},
+       parse_sphere,
+       make_sphere},
+      {FixtureType::rcm_cone,
+       "rcm_cone",
+       3,
+       false,
+       kInf,
+       false,
+       {"apex", "axis", "half_angle", "angle_epsilon"},
+       parse_rcm_cone,
+       make_rcm_cone},
+      {FixtureType::port_rcm, "port_rcm", 2, false, kInf, false, {"point"}, parse_port_rcm, make_port_rcm},
   };
   return types;
 }

@@ -15,14 +15,14 @@ namespace vfix::detail {
 
 struct FixtureTypeInfo {
   FixtureType type;
-  std::string_view name;                 ///< the scenario's spelling
+  std::string_view name;  ///< the scenario's spelling
   /// Facet resolution: 3 for [n, m] of a ball in R³, 2 for [n] of a disc, 0 when the
   /// constraint is linear already (no `facets` key).
   int facet_dim;
-  bool angular;                          ///< ε in radians (else metres)
-  double epsilon_max;                    ///< upper bound of ε (angular types) [rad]
-  bool epsilon_max_open;                 ///< ε < epsilon_max rather than ≤
-  std::vector<std::string_view> keys;    ///< the type's own keys (shared ones aside)
+  bool angular;                        ///< ε in radians (else metres)
+  double epsilon_max;                  ///< upper bound of ε (angular types) [rad]
+  bool epsilon_max_open;               ///< ε < epsilon_max rather than ≤
+  std::vector<std::string_view> keys;  ///< the type's own keys (shared ones aside)
   /// Reads the type's own keys into the spec.
   void (*parse)(const Reader& r, const MapView& m, FixtureSpec& f);
   /// Builds the fixture. @throws std::invalid_argument if it rejects its parameters.

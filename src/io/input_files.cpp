@@ -33,7 +33,8 @@ void check_header(const std::string& path, const std::vector<std::string>& heade
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (std::find(allowed.begin(), allowed.end(), header[c]) == allowed.end())
       fail(path, at_line(line) + ": expected a header row of the columns " + expected + ", got '" + header[c] + "'");
-    if (std::find(header.begin(), header.begin() + static_cast<long>(c), header[c]) != header.begin() + static_cast<long>(c))
+    if (std::find(header.begin(), header.begin() + static_cast<long>(c), header[c]) !=
+        header.begin() + static_cast<long>(c))
       fail(path, at_line(line) + ": column '" + header[c] + "' appears twice");
   }
 }
@@ -90,7 +91,8 @@ Matrix6X increments(const std::string& path, const NumericCsv& csv) {
     const int c = column(csv, kIncrementColumns[k]);
     if (c < 0)
       fail(path, at_line(csv.header_line) + ": the header has no column '" + std::string(kIncrementColumns[k]) + "'");
-    for (std::size_t i = 0; i < csv.rows.size(); ++i) out(k, static_cast<Eigen::Index>(i)) = csv.rows[i][static_cast<std::size_t>(c)];
+    for (std::size_t i = 0; i < csv.rows.size(); ++i)
+      out(k, static_cast<Eigen::Index>(i)) = csv.rows[i][static_cast<std::size_t>(c)];
   }
   return out;
 }
@@ -154,8 +156,8 @@ Matrix6X resampled_poses(const std::string& path, const NumericCsv& csv, double 
 }  // namespace
 
 Matrix6X load_increments_csv(const std::string& path) {
-  const NumericCsv csv = read_numeric_csv(path, {std::begin(kIncrementColumns), std::end(kIncrementColumns)},
-                                          "dx, dy, dz, rx, ry, rz");
+  const NumericCsv csv =
+      read_numeric_csv(path, {std::begin(kIncrementColumns), std::end(kIncrementColumns)}, "dx, dy, dz, rx, ry, rz");
   return increments(path, csv);
 }
 

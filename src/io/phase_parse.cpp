@@ -37,11 +37,12 @@ void parse_facets(const Reader& r, const MapView& m, int facet_dim, FixtureOptio
   const std::string fp = m.child("facets");
   const long long lo = facet_dim == 3 ? 3 : 4;
   const std::string max = std::to_string(kMaxFacets);
-  const std::string expect = facet_dim == 3 ? "[n, m]: two integers in [3, " + max + "]"
-                                            : "[n]: one integer in [4, " + max + "]";
+  const std::string expect =
+      facet_dim == 3 ? "[n, m]: two integers in [3, " + max + "]" : "[n]: one integer in [4, " + max + "]";
   const std::size_t count = facet_dim == 3 ? 2 : 1;
   if (!fn.IsSequence() || fn.size() != count)
-    r.fail(fp, "expected " + expect + ", got " + (fn.IsSequence() ? "a list of " + std::to_string(fn.size()) : describe(fn)));
+    r.fail(fp, "expected " + expect + ", got " +
+                   (fn.IsSequence() ? "a list of " + std::to_string(fn.size()) : describe(fn)));
   options.facets_n = static_cast<int>(
       r.integer(fn[0], index_path(fp, 0), "an integer in [" + std::to_string(lo) + ", " + max + "]", lo, kMaxFacets));
   if (count == 2)
@@ -64,15 +65,14 @@ void parse_options(const Reader& r, const MapView& m, int facet_dim, FixtureOpti
   if (m.has("facets")) parse_facets(r, m, facet_dim, o);
 }
 
-void parse_tremor(const Reader& r, const YAML::Node& node, const std::string& path, double rate_hz,
-                  TremorSettings& t) {
+void parse_tremor(const Reader& r, const YAML::Node& node, const std::string& path, double rate_hz, TremorSettings& t) {
   MapView m(r, node, path);
   m.allow({"amplitude", "frequency", "bandwidth", "seed"});
   t.amplitude = r.non_negative(m.require("amplitude", "an RMS displacement [m]"), m.child("amplitude"), " [m RMS]");
   const double nyquist = rate_hz / 2.0;
-  t.frequency = r.number(m.require("frequency", "a frequency [Hz]"), m.child("frequency"),
-                         "a frequency in (0, " + fmt(nyquist) + ") Hz (below half of control.rate_hz)", 0.0, nyquist,
-                         true, true);
+  t.frequency =
+      r.number(m.require("frequency", "a frequency [Hz]"), m.child("frequency"),
+               "a frequency in (0, " + fmt(nyquist) + ") Hz (below half of control.rate_hz)", 0.0, nyquist, true, true);
   if (m.has("bandwidth"))
     t.bandwidth = r.number(m.get("bandwidth"), m.child("bandwidth"),
                            "a bandwidth in (0, " + fmt(2.0 * t.frequency) + "] Hz (at most twice the frequency)", 0.0,
@@ -80,11 +80,11 @@ void parse_tremor(const Reader& r, const YAML::Node& node, const std::string& pa
   if (m.has("seed")) t.seed = r.seed(m.get("seed"), m.child("seed"));
 }
 
-
 void parse_motion(const Reader& r, const MapView& m, const std::string& dir, double rate_hz, PhaseSpec& phase) {
   InputSettings& in = phase.input;
   switch (in.kind) {
-    case InputKind::hold: break;
+    case InputKind::hold:
+      break;
     case InputKind::velocity:
       if (m.has("linear")) in.linear = r.vec3(m.get("linear"), m.child("linear"), " [m/s]");
       if (m.has("angular")) in.angular = r.vec3(m.get("angular"), m.child("angular"), " [rad/s]");
@@ -123,8 +123,8 @@ FixtureSpec parse_fixture(const Reader& r, const YAML::Node& node, const std::st
   f.type = t.type;
   if (t.facet_dim == 0 && m.has("facets"))
     r.fail(m.child("facets"), "not used by a " + std::string(t.name) + " fixture (its constraint is linear already)");
-  std::vector<std::string_view> allowed = {"type", "label", "epsilon", "form", "role", "weight",
-                                           "conservative", "recovery_step"};
+  std::vector<std::string_view> allowed = {"type", "label",  "epsilon",      "form",
+                                           "role", "weight", "conservative", "recovery_step"};
   if (t.facet_dim != 0) allowed.push_back("facets");
   allowed.insert(allowed.end(), t.keys.begin(), t.keys.end());
   m.allow(allowed);
@@ -145,11 +145,20 @@ void parse_input(const Reader& r, const YAML::Node& node, const std::string& pat
                            {"hold", "velocity", "toward", "circle", "file"})];
   std::vector<std::string_view> allowed = {"kind", "tremor"};
   switch (in.kind) {
-    case InputKind::hold: break;
-    case InputKind::velocity: allowed.insert(allowed.end(), {"linear", "angular"}); break;
-    case InputKind::toward: allowed.insert(allowed.end(), {"target", "speed"}); break;
-    case InputKind::circle: allowed.insert(allowed.end(), {"center", "normal", "radius", "period"}); break;
-    case InputKind::file: allowed.push_back("path"); break;
+    case InputKind::hold:
+      break;
+    case InputKind::velocity:
+      allowed.insert(allowed.end(), {"linear", "angular"});
+      break;
+    case InputKind::toward:
+      allowed.insert(allowed.end(), {"target", "speed"});
+      break;
+    case InputKind::circle:
+      allowed.insert(allowed.end(), {"center", "normal", "radius", "period"});
+      break;
+    case InputKind::file:
+      allowed.push_back("path");
+      break;
   }
   m.allow(allowed);
   parse_motion(r, m, dir, rate_hz, phase);
@@ -168,8 +177,8 @@ void assign_labels(const Reader& r, PhaseSpec& phase, const std::vector<bool>& g
     if (!given[i]) continue;
     for (std::size_t j = 0; j < i; ++j)
       if (given[j] && fx[j].options.label == fx[i].options.label)
-        r.fail(fx[i].key_path + ".label", "duplicate label '" + fx[i].options.label + "' in this phase (also " +
-                                              fx[j].key_path + ")");
+        r.fail(fx[i].key_path + ".label",
+               "duplicate label '" + fx[i].options.label + "' in this phase (also " + fx[j].key_path + ")");
   }
   for (std::size_t i = 0; i < fx.size(); ++i) {
     if (given[i]) continue;
@@ -178,12 +187,11 @@ void assign_labels(const Reader& r, PhaseSpec& phase, const std::vector<bool>& g
     std::string label = same > 1 ? type + "_" + std::to_string(i) : type;
     for (std::size_t j = 0; j < fx.size(); ++j)
       if (given[j] && fx[j].options.label == label)
-        r.fail(fx[i].key_path, "its default label '" + label + "' is taken by " + fx[j].key_path +
-                                   "; give this fixture a label");
+        r.fail(fx[i].key_path,
+               "its default label '" + label + "' is taken by " + fx[j].key_path + "; give this fixture a label");
     fx[i].options.label = label;
   }
 }
-
 
 std::string existing_file(const Reader& r, const std::string& key, const std::string& given, const std::string& dir) {
   const std::string resolved = resolve(dir, given);

@@ -10,16 +10,15 @@
 namespace vfix::detail {
 namespace {
 
-constexpr ControlStatus kStatuses[] = {
-    ControlStatus::not_run,    ControlStatus::ok,         ControlStatus::dead_band,
-    ControlStatus::hold,       ControlStatus::infeasible, ControlStatus::verification_failed,
-    ControlStatus::solver_failure, ControlStatus::invalid_input, ControlStatus::rejected,
-    ControlStatus::fault,      ControlStatus::inactive};
+constexpr ControlStatus kStatuses[] = {ControlStatus::not_run,        ControlStatus::ok,
+                                       ControlStatus::dead_band,      ControlStatus::hold,
+                                       ControlStatus::infeasible,     ControlStatus::verification_failed,
+                                       ControlStatus::solver_failure, ControlStatus::invalid_input,
+                                       ControlStatus::rejected,       ControlStatus::fault,
+                                       ControlStatus::inactive};
 
 /// The name of a conflicting entry that is not a fixture (CycleResult::conflicting).
-std::string_view non_fixture_name(int index) {
-  return index == kStepNormBound ? "step_norm" : "joint_limits";
-}
+std::string_view non_fixture_name(int index) { return index == kStepNormBound ? "step_norm" : "joint_limits"; }
 
 }  // namespace
 
@@ -44,8 +43,7 @@ double detrended_rms(const std::vector<Vec3>& x) {
 
 PhaseRecorder::PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, const OperatorInputGenerator& input,
                              const ToolState& start, std::vector<int> columns)
-    : solver_(solver), input_(input), columns_(std::move(columns)),
-      slack_(acceptance_threshold(0.0, solver.config())) {
+    : solver_(solver), input_(input), columns_(std::move(columns)), slack_(acceptance_threshold(0.0, solver.config())) {
   report_.name = phase.name;
   report_.cycles = phase.cycles;
   report_.has_tremor = input.has_tremor();

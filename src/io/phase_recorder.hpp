@@ -36,8 +36,8 @@ class PhaseRecorder {
   const OperatorInputGenerator& input_;
   PhaseReport report_;
   std::vector<int> columns_;
-  std::vector<double> before_;   // each fixture's residual before the cycle
-  double slack_;                 // the verification's slack: what "larger than before" must exceed
+  std::vector<double> before_;  // each fixture's residual before the cycle
+  double slack_;                // the verification's slack: what "larger than before" must exceed
   std::array<std::int64_t, 16> status_counts_{};
   std::string conflict_;
   std::vector<int> sorted_;

@@ -15,11 +15,16 @@ json timing_json(const TimingStats& s) {
 
 json counters_json(const RunReport& r) {
   const ControllerCounters& c = r.counters;
-  return {{"writes", c.writes},           {"motion", c.motion},
-          {"holds", c.holds},             {"silent", c.silent},
-          {"stale_input", c.stale_input}, {"stale_state", c.stale_state},
-          {"rejected", c.rejected},       {"failures", c.failures},
-          {"read_errors", c.read_errors}, {"write_errors", c.write_errors},
+  return {{"writes", c.writes},
+          {"motion", c.motion},
+          {"holds", c.holds},
+          {"silent", c.silent},
+          {"stale_input", c.stale_input},
+          {"stale_state", c.stale_state},
+          {"rejected", c.rejected},
+          {"failures", c.failures},
+          {"read_errors", c.read_errors},
+          {"write_errors", c.write_errors},
           {"dropped_commands", r.dropped_commands},
           {"stalled_commands", r.stalled_commands}};
 }

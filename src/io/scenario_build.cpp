@@ -23,9 +23,7 @@ std::int64_t Scenario::total_cycles() const noexcept {
   return n;
 }
 
-double Scenario::total_duration() const noexcept {
-  return static_cast<double>(total_cycles()) / control.rate_hz;
-}
+double Scenario::total_duration() const noexcept { return static_cast<double>(total_cycles()) / control.rate_hz; }
 
 RobotModel load_robot(const Scenario& s) {
   const Reader r(s.file);

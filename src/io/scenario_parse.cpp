@@ -22,7 +22,8 @@ void parse_robot(const Reader& r, const YAML::Node& node, const std::string& dir
   MapView m(r, node, "robot");
   m.allow({"urdf", "base", "tip", "tool_axis", "tip_offset", "q0"});
   const std::string key = m.child("urdf");
-  out.urdf = existing_file(r, key, r.text(m.require("urdf", "the path of a URDF file"), key, "the path of a URDF file"), dir);
+  out.urdf =
+      existing_file(r, key, r.text(m.require("urdf", "the path of a URDF file"), key, "the path of a URDF file"), dir);
   if (m.has("base")) out.base = r.text(m.get("base"), m.child("base"), "a link name");
   out.tip = r.text(m.require("tip", "the tool-tip link name"), m.child("tip"), "a link name");
   if (m.has("tool_axis")) out.tool_axis = r.direction(m.get("tool_axis"), m.child("tool_axis"));
@@ -36,13 +37,14 @@ void parse_robot(const Reader& r, const YAML::Node& node, const std::string& dir
 
 void parse_control(const Reader& r, const YAML::Node& node, ControlSpec& out) {
   MapView m(r, node, "control");
-  m.allow({"rate_hz", "solver", "input_weights", "damping", "velocity_scale", "step_norm_max",
-           "dead_band", "input_timeout_s", "state_timeout_s"});
-  if (m.has("rate_hz")) out.rate_hz = r.number(m.get("rate_hz"), m.child("rate_hz"), "a rate in [1, 100000] Hz", 1.0, 1e5);
+  m.allow({"rate_hz", "solver", "input_weights", "damping", "velocity_scale", "step_norm_max", "dead_band",
+           "input_timeout_s", "state_timeout_s"});
+  if (m.has("rate_hz"))
+    out.rate_hz = r.number(m.get("rate_hz"), m.child("rate_hz"), "a rate in [1, 100000] Hz", 1.0, 1e5);
   if (m.has("solver")) {
     // The C++ names, and the first spellings of the format (qp, nlopt) as aliases.
-    static constexpr SolveMode modes[] = {SolveMode::linear, SolveMode::nonlinear, SolveMode::exact,
-                                          SolveMode::linear, SolveMode::nonlinear};
+    static constexpr SolveMode modes[] = {SolveMode::linear, SolveMode::nonlinear, SolveMode::exact, SolveMode::linear,
+                                          SolveMode::nonlinear};
     out.solver = modes[r.choice(m.get("solver"), m.child("solver"), {"linear", "nonlinear", "exact", "qp", "nlopt"})];
   }
   if (m.has("input_weights")) {
@@ -54,7 +56,8 @@ void parse_control(const Reader& r, const YAML::Node& node, ControlSpec& out) {
   }
   if (m.has("damping")) out.damping = r.non_negative(m.get("damping"), m.child("damping"), "");
   if (m.has("velocity_scale"))
-    out.velocity_scale = r.number(m.get("velocity_scale"), m.child("velocity_scale"), "a fraction in (0, 1]", 0.0, 1.0, true);
+    out.velocity_scale =
+        r.number(m.get("velocity_scale"), m.child("velocity_scale"), "a fraction in (0, 1]", 0.0, 1.0, true);
   if (m.has("step_norm_max"))
     out.step_norm_max = r.non_negative(m.get("step_norm_max"), m.child("step_norm_max"), " (0: no bound)");
   if (m.has("dead_band")) out.dead_band = r.non_negative(m.get("dead_band"), m.child("dead_band"), "");
@@ -66,24 +69,29 @@ void parse_control(const Reader& r, const YAML::Node& node, ControlSpec& out) {
 
 void parse_driver(const Reader& r, const YAML::Node& node, DriverSpec& out) {
   MapView m(r, node, "driver");
-  m.allow({"kind", "latency_cycles", "lag_s", "noise", "quantization", "seed", "faults",
-           "read_error_rate", "write_error_rate", "drop_rate", "stall_rate", "stall_duration_s"});
+  m.allow({"kind", "latency_cycles", "lag_s", "noise", "quantization", "seed", "faults", "read_error_rate",
+           "write_error_rate", "drop_rate", "stall_rate", "stall_duration_s"});
   LoopbackSettings& s = out.loopback;
   if (m.has("kind")) r.choice(m.get("kind"), m.child("kind"), {"loopback"});
   if (m.has("latency_cycles"))
-    s.latency_cycles = static_cast<int>(r.integer(m.get("latency_cycles"), m.child("latency_cycles"),
-                                                  "an integer in [0, 1000] cycles", 0, 1000));
+    s.latency_cycles = static_cast<int>(
+        r.integer(m.get("latency_cycles"), m.child("latency_cycles"), "an integer in [0, 1000] cycles", 0, 1000));
   if (m.has("lag_s")) s.lag_s = r.non_negative(m.get("lag_s"), m.child("lag_s"), " [s]");
   if (m.has("noise")) s.noise = r.non_negative(m.get("noise"), m.child("noise"), " [m or rad]");
-  if (m.has("quantization")) s.quantization = r.non_negative(m.get("quantization"), m.child("quantization"), " [m or rad]");
+  if (m.has("quantization"))
+    s.quantization = r.non_negative(m.get("quantization"), m.child("quantization"), " [m or rad]");
   if (m.has("seed")) s.seed = r.seed(m.get("seed"), m.child("seed"));
   for (const char* key : {"read_error_rate", "write_error_rate", "drop_rate", "stall_rate"}) {
     if (!m.has(key)) continue;
     const double v = r.number(m.get(key), m.child(key), "a probability in [0, 1]", 0.0, 1.0);
-    if (key == std::string_view("read_error_rate")) s.read_error_rate = v;
-    else if (key == std::string_view("write_error_rate")) s.write_error_rate = v;
-    else if (key == std::string_view("drop_rate")) s.drop_rate = v;
-    else s.stall_rate = v;
+    if (key == std::string_view("read_error_rate"))
+      s.read_error_rate = v;
+    else if (key == std::string_view("write_error_rate"))
+      s.write_error_rate = v;
+    else if (key == std::string_view("drop_rate"))
+      s.drop_rate = v;
+    else
+      s.stall_rate = v;
   }
   if (m.has("stall_duration_s"))
     s.stall_duration_s = r.positive(m.get("stall_duration_s"), m.child("stall_duration_s"), " [s]");
@@ -102,8 +110,8 @@ void parse_driver(const Reader& r, const YAML::Node& node, DriverSpec& out) {
       if (e.kind == FaultKind::stall) {
         e.duration = r.positive(f.require("duration", "a positive time [s] for a stall"), f.child("duration"), " [s]");
       } else if (f.has("duration")) {
-        r.fail(f.child("duration"), "only a stall takes a duration (this fault is " +
-                                        std::string(to_string(e.kind)) + ")");
+        r.fail(f.child("duration"),
+               "only a stall takes a duration (this fault is " + std::string(to_string(e.kind)) + ")");
       }
       s.faults.push_back(e);
     }
@@ -112,7 +120,8 @@ void parse_driver(const Reader& r, const YAML::Node& node, DriverSpec& out) {
 
 void parse_phases(const Reader& r, const YAML::Node& node, const std::string& dir, Scenario& s) {
   if (!node.IsSequence() || node.size() == 0)
-    r.fail("phases", "expected a non-empty list of phases, got " + (node.IsSequence() ? std::string("an empty list") : describe(node)));
+    r.fail("phases", "expected a non-empty list of phases, got " +
+                         (node.IsSequence() ? std::string("an empty list") : describe(node)));
   std::int64_t total = 0;
   for (std::size_t i = 0; i < node.size(); ++i) {
     const std::string path = index_path("phases", i);
@@ -122,7 +131,8 @@ void parse_phases(const Reader& r, const YAML::Node& node, const std::string& di
     p.key_path = path;
     p.name = r.name(m.require("name", "a phase name"), m.child("name"), "-.");
     for (const auto& other : s.phases)
-      if (other.name == p.name) r.fail(m.child("name"), "duplicate phase name '" + p.name + "' (also " + other.key_path + ")");
+      if (other.name == p.name)
+        r.fail(m.child("name"), "duplicate phase name '" + p.name + "' (also " + other.key_path + ")");
     const YAML::Node dn = m.require("duration", "a positive time [s]");
     p.duration = r.positive(dn, m.child("duration"), " [s]");
     const double cycles = std::round(p.duration * s.control.rate_hz);
@@ -151,14 +161,16 @@ void parse_phases(const Reader& r, const YAML::Node& node, const std::string& di
 }
 
 Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& file, const std::string& dir) {
-  if (!root.IsMap()) r.fail("", "expected a scenario (a map with vfix_scenario, robot, phases, …) at the top level, got " + describe(root));
+  if (!root.IsMap())
+    r.fail("",
+           "expected a scenario (a map with vfix_scenario, robot, phases, …) at the top level, got " + describe(root));
   MapView top(r, root, "");
   top.allow({"vfix_scenario", "robot", "control", "driver", "phases"});
   Scenario s;
   s.file = file;
   s.directory = dir;
-  s.version = static_cast<int>(r.integer(top.require("vfix_scenario", "the format version 1"), "vfix_scenario",
-                                         "the format version 1", 1, 1));
+  s.version = static_cast<int>(
+      r.integer(top.require("vfix_scenario", "the format version 1"), "vfix_scenario", "the format version 1", 1, 1));
   if (top.has("control")) parse_control(r, top.get("control"), s.control);
   parse_robot(r, top.require("robot", "a map with urdf and tip"), dir, s.robot);
   if (top.has("driver")) parse_driver(r, top.get("driver"), s.driver);
@@ -214,6 +226,5 @@ Scenario load_scenario(const std::string& path) {
   text << in.rdbuf();
   return parse_scenario(text.str(), path, detail::directory_of(path));
 }
-
 
 }  // namespace vfix

@@ -65,24 +65,34 @@ void check_units(const Scenario& s, const RobotModel& model, const RunOptions& o
 }
 
 RunSetup::RunSetup(const Scenario& s, const RunOptions& options)
-    : model(load_robot(s)), q0(initial_positions(s, model)), config(make_cycle_config(s)),
+    : model(load_robot(s)),
+      q0(initial_positions(s, model)),
+      config(make_cycle_config(s)),
       clock(options.clock != nullptr ? options.clock : &still_clock) {
   if (options.every < 1) throw std::invalid_argument("run_scenario: every must be at least 1");
   if (options.failure_capacity < 0) throw std::invalid_argument("run_scenario: failure_capacity must be >= 0");
   solvers.reserve(s.phases.size());
   inputs.reserve(s.phases.size());
   for (const auto& phase : s.phases) {
-    solvers.push_back(scenario_step(s, phase.key_path, [&] { return CycleSolver(model, make_fixtures(s, phase), config); }));
-    inputs.push_back(scenario_step(s, phase.key_path + ".input", [&] { return OperatorInputGenerator(phase.input, config.dt); }));
+    solvers.push_back(
+        scenario_step(s, phase.key_path, [&] { return CycleSolver(model, make_fixtures(s, phase), config); }));
+    inputs.push_back(
+        scenario_step(s, phase.key_path + ".input", [&] { return OperatorInputGenerator(phase.input, config.dt); }));
   }
   check_units(s, model, options, warnings);
   LoopbackSettings loopback = s.driver.loopback;
   loopback.record_capacity = 0;
-  scenario_step(s, "driver", [&] { driver.emplace(q0, loopback); return 0; });
+  scenario_step(s, "driver", [&] {
+    driver.emplace(q0, loopback);
+    return 0;
+  });
   ControllerSettings cs = make_controller_settings(s);
   cs.timing_capacity = static_cast<int>(std::min(s.total_cycles(), kMaxTimingSamples));
   cs.dump_capacity = options.failure_capacity;
-  scenario_step(s, "control", [&] { controller.emplace(*driver, *clock, solvers.front(), cs); return 0; });
+  scenario_step(s, "control", [&] {
+    controller.emplace(*driver, *clock, solvers.front(), cs);
+    return 0;
+  });
 
   for (int k = 0; k < model.dof(); ++k) layout.joint_names.push_back(model.joint(k).name);
   columns.resize(s.phases.size());
@@ -105,9 +115,16 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 class PhaseLoop {
  public:
   PhaseLoop(const Scenario& s, RunSetup& setup, const RunOptions& options, std::chrono::steady_clock::time_point t0)
-      : s_(s), setup_(setup), options_(options), t0_(t0), probe_(setup.model, setup.config),
-        residuals_(setup.layout.fixture_labels.size()), active_(setup.layout.fixture_labels.size()),
-        q_row_(setup.q0), total_(s.total_cycles()), progress_step_(std::max<std::int64_t>(1, total_ / kProgressSteps)) {}
+      : s_(s),
+        setup_(setup),
+        options_(options),
+        t0_(t0),
+        probe_(setup.model, setup.config),
+        residuals_(setup.layout.fixture_labels.size()),
+        active_(setup.layout.fixture_labels.size()),
+        q_row_(setup.q0),
+        total_(s.total_cycles()),
+        progress_step_(std::max<std::int64_t>(1, total_ / kProgressSteps)) {}
 
   std::vector<PhaseReport> run() {
     std::vector<PhaseReport> phases;
@@ -136,8 +153,10 @@ class PhaseLoop {
     const OperatorInput in = input.next(current);
     const CycleTelemetry& tel = ctl.cycle(in, t);
     // The joints after the cycle: the set-point written, else the measured position.
-    if (tel.wrote) q_row_ = tel.command;
-    else if (tel.measured.allFinite()) q_row_ = tel.measured;
+    if (tel.wrote)
+      q_row_ = tel.command;
+    else if (tel.measured.allFinite())
+      q_row_ = tel.measured;
     current = probe_.at(q_row_);
     const std::string& conflict = recorder.record(tel, current, residuals_, active_);
     if (cycle_ % options_.every == 0 && !options_.sinks.empty()) write_row(phase, tel, in, input, current, conflict);

@@ -7,10 +7,10 @@
 namespace vfix {
 namespace {
 
-constexpr const char* kToolColumns[] = {"tip_x", "tip_y", "tip_z", "axis_x", "axis_y", "axis_z",
-                                        "solve_us", "cycle_us", "qp_iterations"};
-constexpr const char* kInputColumns[] = {"in_dx", "in_dy", "in_dz", "in_rx", "in_ry", "in_rz",
-                                         "tremor_x", "tremor_y", "tremor_z"};
+constexpr const char* kToolColumns[] = {"tip_x",  "tip_y",    "tip_z",    "axis_x",       "axis_y",
+                                        "axis_z", "solve_us", "cycle_us", "qp_iterations"};
+constexpr const char* kInputColumns[] = {"in_dx", "in_dy",    "in_dz",    "in_rx",   "in_ry",
+                                         "in_rz", "tremor_x", "tremor_y", "tremor_z"};
 
 /// The numeric values of a row, in the order of numeric_column_names().
 template <class Put>
@@ -68,8 +68,10 @@ void CsvTrajectorySink::row(const TrajectoryRow& r) {
   for (int j = 0; j < 3; ++j) csv_.number(r.input_angular[j]);
   for (int j = 0; j < 3; ++j) csv_.number(r.tremor[j]);
   for (std::size_t c = 0; c < r.residuals.size(); ++c) {
-    if (r.residual_active[c]) csv_.number(r.residuals[c]);
-    else csv_.empty();
+    if (r.residual_active[c])
+      csv_.number(r.residuals[c]);
+    else
+      csv_.empty();
   }
   csv_.text(r.conflict);
   csv_.end_row();

@@ -28,9 +28,7 @@ inline constexpr double kPi = std::numbers::pi;
 inline std::string join_path(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
-inline std::string index_path(const std::string& path, std::size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
+inline std::string index_path(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
 inline std::string fmt(double v) {
   std::ostringstream os;
@@ -54,8 +52,7 @@ inline std::string describe(const YAML::Node& n) {
 inline bool is_plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
 
 inline std::optional<double> parse_double(std::string_view s) {
-  if (s == ".inf" || s == ".Inf" || s == ".INF" || s == "+.inf" || s == "+.Inf" || s == "+.INF")
-    return kInf;
+  if (s == ".inf" || s == ".Inf" || s == ".INF" || s == "+.inf" || s == "+.Inf" || s == "+.INF") return kInf;
   if (s == "-.inf" || s == "-.Inf" || s == "-.INF") return -kInf;
   if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
@@ -71,11 +68,16 @@ inline std::string one_line(const std::string& s) {
   std::string out;
   out.reserve(s.size());
   for (const char c : s) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\r') out += "\\r";
-    else if (c == '\t') out += "\\t";
-    else if (static_cast<unsigned char>(c) < 0x20) out += '?';
-    else out += c;
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\r')
+      out += "\\r";
+    else if (c == '\t')
+      out += "\\t";
+    else if (static_cast<unsigned char>(c) < 0x20)
+      out += '?';
+    else
+      out += c;
   }
   return out;
 }
@@ -93,8 +95,8 @@ class Reader {
   // ---- scalars ----
 
   /// A finite number within [lo, hi] (open ends as flagged); `expect` says what is wanted.
-  double number(const YAML::Node& n, const std::string& path, const std::string& expect,
-                double lo = -kInf, double hi = kInf, bool lo_open = false, bool hi_open = false) const {
+  double number(const YAML::Node& n, const std::string& path, const std::string& expect, double lo = -kInf,
+                double hi = kInf, bool lo_open = false, bool hi_open = false) const {
     if (!is_plain_scalar(n)) fail(path, "expected " + expect + ", got " + describe(n));
     const auto v = parse_double(n.Scalar());
     if (!v || !std::isfinite(*v)) fail(path, "expected " + expect + ", got " + describe(n));
@@ -112,8 +114,8 @@ class Reader {
     return number(n, path, "a non-negative number", 0.0);
   }
 
-  long long integer(const YAML::Node& n, const std::string& path, const std::string& expect,
-                    long long lo, long long hi) const {
+  long long integer(const YAML::Node& n, const std::string& path, const std::string& expect, long long lo,
+                    long long hi) const {
     if (!is_plain_scalar(n)) fail(path, "expected " + expect + ", got " + describe(n));
     std::string_view s = n.Scalar();
     if (!s.empty() && s.front() == '+') s.remove_prefix(1);
@@ -156,8 +158,8 @@ class Reader {
     for (char c : extra) expect += std::string(", '") + c + "'";
     const std::string s = text(n, path, expect);
     for (char c : s) {
-      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                      c == '_' || extra.find(c) != std::string_view::npos;
+      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                      extra.find(c) != std::string_view::npos;
       if (!ok) fail(path, "expected " + expect + ", got " + describe(n));
     }
     return s;
@@ -179,7 +181,8 @@ class Reader {
       fail(path, "expected a list of 3 numbers" + unit + ", got " +
                      (n.IsSequence() ? "a list of " + std::to_string(n.size()) : describe(n)));
     Vec3 v;
-    for (std::size_t i = 0; i < 3; ++i) v[static_cast<Eigen::Index>(i)] = number(n[i], index_path(path, i), "a finite number");
+    for (std::size_t i = 0; i < 3; ++i)
+      v[static_cast<Eigen::Index>(i)] = number(n[i], index_path(path, i), "a finite number");
     return v;
   }
   /// A non-zero vector, returned normalized.

@@ -12,10 +12,14 @@ namespace vfix {
 
 std::string_view to_string(JointType type) noexcept {
   switch (type) {
-    case JointType::revolute: return "revolute";
-    case JointType::continuous: return "continuous";
-    case JointType::prismatic: return "prismatic";
-    case JointType::fixed: return "fixed";
+    case JointType::revolute:
+      return "revolute";
+    case JointType::continuous:
+      return "continuous";
+    case JointType::prismatic:
+      return "prismatic";
+    case JointType::fixed:
+      return "fixed";
   }
   return "unknown";
 }
@@ -43,8 +47,7 @@ void check_name(const std::string& source, std::string_view kind, const std::str
 void check_joint(const std::string& source, const Joint& j) {
   if (j.name.empty()) fail(source, "a joint has an empty name");
   check_name(source, "joint", j.name);
-  if (!j.origin.matrix().allFinite())
-    fail(source, joint_ref(j) + ": origin is not finite");
+  if (!j.origin.matrix().allFinite()) fail(source, joint_ref(j) + ": origin is not finite");
   const Mat3 r = j.origin.linear();
   if ((r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 || r.determinant() < 0.0)
     fail(source, joint_ref(j) + ": origin rotation is not a proper rotation");
@@ -52,8 +55,7 @@ void check_joint(const std::string& source, const Joint& j) {
   if (!j.axis.allFinite()) fail(source, joint_ref(j) + ": axis is not finite");
   if (std::abs(j.axis.norm() - 1.0) > 1e-9)
     fail(source, joint_ref(j) + ": axis must be a unit vector (normalize it before building)");
-  if (std::isnan(j.lower) || std::isnan(j.upper))
-    fail(source, joint_ref(j) + ": limit is NaN");
+  if (std::isnan(j.lower) || std::isnan(j.upper)) fail(source, joint_ref(j) + ": limit is NaN");
   if (j.type != JointType::continuous) {
     if (!std::isfinite(j.lower) || !std::isfinite(j.upper))
       fail(source, joint_ref(j) + ": limits must be finite for a " + std::string(to_string(j.type)) + " joint");
@@ -81,7 +83,8 @@ RobotModel::RobotModel(std::vector<Joint> chain, std::string source)
     check_joint(source_, j);
     if (!joint_names.insert(j.name).second) fail(source_, joint_ref(j) + ": duplicate joint name");
     if (j.parent_link != links_.back())
-      fail(source_, joint_ref(j) + ": parent link '" + j.parent_link + "' is not the child of the previous joint ('" + links_.back() + "')");
+      fail(source_, joint_ref(j) + ": parent link '" + j.parent_link + "' is not the child of the previous joint ('" +
+                        links_.back() + "')");
     if (j.child_link.empty() || j.parent_link.empty()) fail(source_, joint_ref(j) + ": empty link name");
     check_name(source_, "link", j.child_link);
     if (!link_names.insert(j.child_link).second)

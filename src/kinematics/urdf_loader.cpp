@@ -164,13 +164,20 @@ std::string joint_ref(const urdf::Joint& j) { return "joint " + in_quotes(j.name
 
 std::string type_name(int type) {
   switch (type) {
-    case urdf::Joint::REVOLUTE: return "revolute";
-    case urdf::Joint::CONTINUOUS: return "continuous";
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FIXED: return "fixed";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    default: return "unknown";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    default:
+      return "unknown";
   }
 }
 
@@ -188,10 +195,18 @@ Joint convert(const urdf::Joint& uj, const std::string& source) {
   j.parent_link = uj.parent_link_name;
   j.child_link = uj.child_link_name;
   switch (uj.type) {
-    case urdf::Joint::REVOLUTE: j.type = JointType::revolute; break;
-    case urdf::Joint::CONTINUOUS: j.type = JointType::continuous; break;
-    case urdf::Joint::PRISMATIC: j.type = JointType::prismatic; break;
-    case urdf::Joint::FIXED: j.type = JointType::fixed; break;
+    case urdf::Joint::REVOLUTE:
+      j.type = JointType::revolute;
+      break;
+    case urdf::Joint::CONTINUOUS:
+      j.type = JointType::continuous;
+      break;
+    case urdf::Joint::PRISMATIC:
+      j.type = JointType::prismatic;
+      break;
+    case urdf::Joint::FIXED:
+      j.type = JointType::fixed;
+      break;
     default:
       fail(source, ref + ": type " + type_name(uj.type) +
                        " is not supported on the chain (expected revolute, continuous, prismatic or fixed)");
@@ -229,13 +244,14 @@ Joint convert(const urdf::Joint& uj, const std::string& source) {
   if (j.type == JointType::continuous) return j;  // position limits: ±inf (RobotModel sets them)
 
   if (!std::isfinite(lim.lower) || !std::isfinite(lim.upper))
-    fail(source, ref + ": position limits must be finite, got lower " + number(lim.lower) + ", upper " +
-                     number(lim.upper));
+    fail(source,
+         ref + ": position limits must be finite, got lower " + number(lim.lower) + ", upper " + number(lim.upper));
   if (lim.lower > lim.upper)
     fail(source, ref + ": lower limit " + number(lim.lower) + " is above upper limit " + number(lim.upper));
   if (lim.lower == lim.upper)
-    fail(source, ref + ": lower limit equals upper limit (" + number(lim.lower) +
-                     "): the range is empty (missing lower/upper attributes default to 0; declare a locked joint 'fixed')");
+    fail(source,
+         ref + ": lower limit equals upper limit (" + number(lim.lower) +
+             "): the range is empty (missing lower/upper attributes default to 0; declare a locked joint 'fixed')");
   j.lower = lim.lower;
   j.upper = lim.upper;
   return j;
@@ -250,13 +266,15 @@ RobotModel build(const urdf::ModelInterface& model, std::string_view tip, std::s
   if (!base.empty()) {
     base_link = model.getLink(std::string(base));
     if (!base_link)
-      fail(source, "base link " + in_quotes(base) + " does not exist (links: " + list_names(all_link_names(model)) + ")");
+      fail(source,
+           "base link " + in_quotes(base) + " does not exist (links: " + list_names(all_link_names(model)) + ")");
   }
 
   std::string tip_name(tip);
   if (tip_name.empty()) {
     const std::vector<std::string> leaves = urdf_detail::leaf_links(*base_link);
-    if (leaves.empty()) fail(source, "no tip link given and base link " + in_quotes(base_link->name) + " has no links below it");
+    if (leaves.empty())
+      fail(source, "no tip link given and base link " + in_quotes(base_link->name) + " has no links below it");
     if (leaves.size() > 1)
       fail(source, "no tip link given and the links below " + in_quotes(base_link->name) +
                        " have several leaves; name one as the tip: " + list_names(leaves));
@@ -264,7 +282,8 @@ RobotModel build(const urdf::ModelInterface& model, std::string_view tip, std::s
   }
   const urdf::LinkConstSharedPtr tip_link = model.getLink(tip_name);
   if (!tip_link)
-    fail(source, "tip link " + in_quotes(tip_name) + " does not exist (links: " + list_names(all_link_names(model)) + ")");
+    fail(source,
+         "tip link " + in_quotes(tip_name) + " does not exist (links: " + list_names(all_link_names(model)) + ")");
   if (tip_link->name == base_link->name)
     fail(source, "tip link and base link are the same link " + in_quotes(tip_name) + " (the chain has no joints)");
 
@@ -296,8 +315,7 @@ RobotModel build(const urdf::ModelInterface& model, std::string_view tip, std::s
 
 }  // namespace
 
-RobotModel load_urdf_string(const std::string& xml, std::string_view tip, std::string_view base,
-                            std::string source) {
+RobotModel load_urdf_string(const std::string& xml, std::string_view tip, std::string_view base, std::string source) {
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) fail(source, "the URDF text is empty");
   check_xml_depth(xml, source);
   const ParsedUrdf model(parse(xml, source));

@@ -23,7 +23,8 @@ double facet_gauge(const ConstraintBlock& blk) noexcept {
 }
 
 void check_block(const ConstraintBlock& blk, int dof, const std::string& who) {
-  if (blk.dim < 1 || blk.dim > 3) throw std::invalid_argument(who + ": dim must be 1..3, got " + std::to_string(blk.dim));
+  if (blk.dim < 1 || blk.dim > 3)
+    throw std::invalid_argument(who + ": dim must be 1..3, got " + std::to_string(blk.dim));
   if (blk.B.cols() != dof) throw std::invalid_argument(who + ": B must have " + std::to_string(dof) + " columns");
   if ((blk.shape == BlockShape::halfspace || blk.shape == BlockShape::slab) && blk.dim != 1)
     throw std::invalid_argument(who + ": a halfspace or slab block must have dim 1");
@@ -56,8 +57,9 @@ CycleBlocks::CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, 
     fx.linearize(s, std::span<ConstraintBlock>(blocks_.data() + b0, static_cast<std::size_t>(count)));
     for (int b = b0; b < b0 + count; ++b) {
       const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
-      check_block(blk, dof, "CycleSolver: fixture " + std::to_string(i) + " ('" + fx.label() + "', " +
-                                std::string(fx.type_name()) + ") block " + std::to_string(b - b0));
+      check_block(blk, dof,
+                  "CycleSolver: fixture " + std::to_string(i) + " ('" + fx.label() + "', " +
+                      std::string(fx.type_name()) + ") block " + std::to_string(b - b0));
       BlockPlan& p = plan_[static_cast<std::size_t>(b)];
       p.hard = fx.options().role == FixtureRole::hard;
       p.facet_offset = facet_total_;
@@ -100,13 +102,17 @@ PlanVerdict CycleBlocks::plan(const CycleConfig& config, double slack, bool hold
     p.inner_recovering = false;
     p.allowance = 0.0;
     switch (blocks_[static_cast<std::size_t>(b)].shape) {
-      case BlockShape::ball: plan_round(config, b, slack, hold_gauge, verdict); break;
+      case BlockShape::ball:
+        plan_round(config, b, slack, hold_gauge, verdict);
+        break;
       case BlockShape::shell:
         plan_round(config, b, slack, hold_gauge, verdict);
         plan_shell_inner(config, b, slack, verdict);
         break;
       case BlockShape::halfspace:
-      case BlockShape::slab: plan_scalar(config, b, slack, verdict); break;
+      case BlockShape::slab:
+        plan_scalar(config, b, slack, verdict);
+        break;
     }
     verdict.any_recovering = verdict.any_recovering || p.recovering || p.inner_recovering;
   }
@@ -201,9 +207,12 @@ double CycleBlocks::metric(int b, const Vec3& v) const noexcept {
   const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
   switch (blk.shape) {
     case BlockShape::ball:
-    case BlockShape::shell: return norm_k(v, blk.dim);
-    case BlockShape::halfspace: return v[0];
-    case BlockShape::slab: return std::abs(v[0]);
+    case BlockShape::shell:
+      return norm_k(v, blk.dim);
+    case BlockShape::halfspace:
+      return v[0];
+    case BlockShape::slab:
+      return std::abs(v[0]);
   }
   return 0.0;
 }

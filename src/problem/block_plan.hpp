@@ -25,18 +25,18 @@ inline double norm_k(const Vec3& v, int k) noexcept {
 struct BlockPlan {
   bool hard = false;
   BlockForm form = BlockForm::none;
-  bool recovering = false;   ///< violated at q (outside the form in use)
+  bool recovering = false;  ///< violated at q (outside the form in use)
   bool inner_recovering = false;
-  double r_target = 0.0;     ///< radius the form guarantees when satisfied (true-ball metric)
-  double r_eff = 0.0;        ///< outer radius / bound used this cycle
-  double r_rows = 0.0;       ///< right-hand side of facet rows (r_eff, or r_eff·cos θ)
-  double inner_eff = 0.0;    ///< shell: inner radius used this cycle
-  double metric0 = 0.0;      ///< ‖a‖ (ball, shell), a (halfspace), |a| (slab)
-  double r_required = 0.0;   ///< recovery: the radius stage A found reachable (required rate)
+  double r_target = 0.0;    ///< radius the form guarantees when satisfied (true-ball metric)
+  double r_eff = 0.0;       ///< outer radius / bound used this cycle
+  double r_rows = 0.0;      ///< right-hand side of facet rows (r_eff, or r_eff·cos θ)
+  double inner_eff = 0.0;   ///< shell: inner radius used this cycle
+  double metric0 = 0.0;     ///< ‖a‖ (ball, shell), a (halfspace), |a| (slab)
+  double r_required = 0.0;  ///< recovery: the radius stage A found reachable (required rate)
   double inner_required = 0.0;
-  double allowance = 0.0;    ///< what the form lets the residual exceed the radius by
-  Vec3 u = Vec3::Zero();     ///< shell: unit radial direction a/‖a‖ (inner linearization)
-  int facet_offset = 0;      ///< first facet of this block in the row generator's facet marks
+  double allowance = 0.0;  ///< what the form lets the residual exceed the radius by
+  Vec3 u = Vec3::Zero();   ///< shell: unit radial direction a/‖a‖ (inner linearization)
+  int facet_offset = 0;    ///< first facet of this block in the row generator's facet marks
 };
 
 /// What planning found, for the solve stage to act on.

@@ -23,8 +23,11 @@ inline void add_certificate(const QpResult& r, const QpProblem& pb, const RowGen
         if (a.index >= 0 && a.index < pb.m) add_conflict(conflicting, rows.fixture_of_row(a.index));
         break;
       case ConstraintKind::lower_bound:
-      case ConstraintKind::upper_bound: add_conflict(conflicting, kJointLimits); break;
-      case ConstraintKind::equality: break;
+      case ConstraintKind::upper_bound:
+        add_conflict(conflicting, kJointLimits);
+        break;
+      case ConstraintKind::equality:
+        break;
     }
   }
 }

@@ -16,13 +16,20 @@ namespace vfix {
 
 std::string_view to_string(CycleStatus s) noexcept {
   switch (s) {
-    case CycleStatus::not_run: return "not_run";
-    case CycleStatus::ok: return "ok";
-    case CycleStatus::dead_band: return "dead_band";
-    case CycleStatus::infeasible: return "infeasible";
-    case CycleStatus::verification_failed: return "verification_failed";
-    case CycleStatus::solver_failure: return "solver_failure";
-    case CycleStatus::invalid_input: return "invalid_input";
+    case CycleStatus::not_run:
+      return "not_run";
+    case CycleStatus::ok:
+      return "ok";
+    case CycleStatus::dead_band:
+      return "dead_band";
+    case CycleStatus::infeasible:
+      return "infeasible";
+    case CycleStatus::verification_failed:
+      return "verification_failed";
+    case CycleStatus::solver_failure:
+      return "solver_failure";
+    case CycleStatus::invalid_input:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -31,8 +38,7 @@ namespace {
 
 const CycleConfig& checked(const CycleConfig& c) {
   auto bad = [](const std::string& field, const std::string& expected, double got) {
-    throw std::invalid_argument("CycleConfig." + field + ": expected " + expected + ", got " +
-                                std::to_string(got));
+    throw std::invalid_argument("CycleConfig." + field + ": expected " + expected + ", got " + std::to_string(got));
   };
   auto finite_nonneg = [&](const char* f, double v) {
     if (!std::isfinite(v) || v < 0.0) bad(f, "a finite number >= 0", v);
@@ -58,7 +64,8 @@ const CycleConfig& checked(const CycleConfig& c) {
     bad("recovery_min_progress", "a fraction in [0, 1]", c.recovery_min_progress);
   if (c.max_rounds < 1) bad("max_rounds", "an integer >= 1", c.max_rounds);
   if (c.verify_corrections < 0) bad("verify_corrections", "an integer >= 0", c.verify_corrections);
-  if (c.verify_halvings < 0 || c.verify_halvings > 60) bad("verify_halvings", "an integer in [0, 60]", c.verify_halvings);
+  if (c.verify_halvings < 0 || c.verify_halvings > 60)
+    bad("verify_halvings", "an integer in [0, 60]", c.verify_halvings);
   if (!std::isfinite(c.qp_feasibility_tolerance) || c.qp_feasibility_tolerance <= 0.0)
     bad("qp_feasibility_tolerance", "a finite number > 0", c.qp_feasibility_tolerance);
   if (!std::isfinite(c.nlopt_xtol_rel) || c.nlopt_xtol_rel <= 0.0)

@@ -112,7 +112,9 @@ void NonlinearModeSolver::build(const CycleWorkspace& cycle) noexcept {
       c.sense = sense;
     };
     switch (blk.shape) {
-      case BlockShape::ball: add_norm(p.r_eff, NormSense::less_equal); break;
+      case BlockShape::ball:
+        add_norm(p.r_eff, NormSense::less_equal);
+        break;
       case BlockShape::shell:
         add_norm(p.r_eff, NormSense::less_equal);
         if (p.inner_eff > 0.0) add_norm(p.inner_eff, NormSense::greater_equal);

@@ -22,8 +22,8 @@ double largest_curvature(const MatX& H, int n) noexcept {
   return h;
 }
 
-double input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const Matrix3X>& Jw,
-                   const OperatorInput& in, const Bounds& bounds) noexcept {
+double input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const Matrix3X>& Jw, const OperatorInput& in,
+                   const Bounds& bounds) noexcept {
   // A finite but absurd wanted motion (1e300 m per cycle, ±DBL_MAX) would overflow g and the
   // QP's iterates, and the cycle would hold. Beyond kInputReach times the farthest the tool
   // can move in one cycle (Σ‖J_k‖·max|Δq_k| over the increment bounds), it is scaled down to

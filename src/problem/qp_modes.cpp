@@ -34,8 +34,10 @@ std::unique_ptr<ModeSolver> make_qp_mode_solver() { return std::make_unique<QpMo
 std::unique_ptr<ModeSolver> make_mode_solver(const CycleWorkspace& cycle) {
   switch (cycle.config.mode) {
     case SolveMode::linear:
-    case SolveMode::exact: return make_qp_mode_solver();
-    case SolveMode::nonlinear: return make_nonlinear_mode_solver(cycle);
+    case SolveMode::exact:
+      return make_qp_mode_solver();
+    case SolveMode::nonlinear:
+      return make_nonlinear_mode_solver(cycle);
   }
   return make_qp_mode_solver();
 }

@@ -37,8 +37,12 @@ void add_reach_terms(const CycleBlocks& blocks, QpProblem& reach) noexcept {
         case BlockShape::shell:
           for (int r = 0; r < blk.dim; ++r) add_term(Vec3::Unit(r), blk.a[r], p.metric0);
           break;
-        case BlockShape::halfspace: add_term(Vec3::UnitX(), blk.a[0] - p.r_target, viol); break;
-        case BlockShape::slab: add_term(Vec3::UnitX(), blk.a[0] - std::copysign(p.r_target, blk.a[0]), viol); break;
+        case BlockShape::halfspace:
+          add_term(Vec3::UnitX(), blk.a[0] - p.r_target, viol);
+          break;
+        case BlockShape::slab:
+          add_term(Vec3::UnitX(), blk.a[0] - std::copysign(p.r_target, blk.a[0]), viol);
+          break;
       }
     }
     if (p.inner_recovering) {

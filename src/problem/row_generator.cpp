@@ -68,7 +68,8 @@ bool RowGenerator::claim(const RowTag& tag) noexcept {
   }
   if (tag.facet >= 0) return false;
   switch (p.form) {
-    case BlockForm::band: return take(kUpperRow, has_direction);
+    case BlockForm::band:
+      return take(kUpperRow, has_direction);
     case BlockForm::cuts: {
       int& cuts = cuts_[static_cast<std::size_t>(tag.block)];
       if (cuts >= config_->exact_max_rounds) return false;
@@ -80,7 +81,8 @@ bool RowGenerator::claim(const RowTag& tag) noexcept {
       return take(upper ? kUpperRow : kLowerRow, upper || blocks_->block(tag.block).shape == BlockShape::slab);
     }
     case BlockForm::facets:
-    case BlockForm::none: return false;
+    case BlockForm::none:
+      return false;
   }
   return false;
 }
@@ -202,7 +204,9 @@ int RowGenerator::separate(QpProblem& pb, const VecX& x) noexcept {
         }
         break;
       }
-      case BlockForm::band: wanted = p.u.dot(v) > p.r_eff + tol; break;
+      case BlockForm::band:
+        wanted = p.u.dot(v) > p.r_eff + tol;
+        break;
       case BlockForm::scalar:
         if (v[0] > p.r_eff + tol && !(single_used_[static_cast<std::size_t>(b)] & kUpperRow)) {
           tag.dir = Vec3::UnitX();
@@ -212,7 +216,8 @@ int RowGenerator::separate(QpProblem& pb, const VecX& x) noexcept {
           wanted = true;
         }
         break;
-      case BlockForm::none: break;
+      case BlockForm::none:
+        break;
     }
     if (wanted && claim(tag)) {
       if (!append(pb, tag)) return -1;

@@ -60,11 +60,11 @@ class RowGenerator {
 
   const CycleBlocks* blocks_;
   const CycleConfig* config_;
-  std::vector<RowTag> tags_;              // per row of the problem being solved
-  std::vector<std::uint8_t> facet_used_;  // per facet of every block, at BlockPlan::facet_offset
-  std::vector<int> cuts_;                 // per block: cuts appended in this solve
-  std::vector<std::uint8_t> single_used_; // per block: SingleRow bits claimed in this solve
-  std::vector<RowTag> memory_;            // the previous cycle's active rows, in order
+  std::vector<RowTag> tags_;               // per row of the problem being solved
+  std::vector<std::uint8_t> facet_used_;   // per facet of every block, at BlockPlan::facet_offset
+  std::vector<int> cuts_;                  // per block: cuts appended in this solve
+  std::vector<std::uint8_t> single_used_;  // per block: SingleRow bits claimed in this solve
+  std::vector<RowTag> memory_;             // the previous cycle's active rows, in order
   std::vector<ActiveConstraint> memory_bounds_;
 };
 

@@ -161,8 +161,10 @@ bool Verifier::tighten_block(CycleWorkspace& cycle, int b, const ConstraintBlock
   if (pass > 0 && pred_rows < bound - e - margin) return any;
   const double b_new = std::min(bound, pred_rows) - e - margin;
   if (blk.shape != BlockShape::halfspace && b_new <= 0.0) return any;
-  if (p.form == BlockForm::facets) p.r_eff = p.r_rows > 0.0 ? p.r_eff * (b_new / p.r_rows) : b_new;
-  else p.r_eff = b_new;
+  if (p.form == BlockForm::facets)
+    p.r_eff = p.r_rows > 0.0 ? p.r_eff * (b_new / p.r_rows) : b_new;
+  else
+    p.r_eff = b_new;
   p.r_rows = b_new;
   return true;
 }

@@ -77,9 +77,12 @@ QpStatus classify(nlopt_result code, bool feasible, bool verified) noexcept {
     case NLOPT_FAILURE:
       return verified ? QpStatus::solved : !feasible ? QpStatus::infeasible : QpStatus::numerical_error;
     case NLOPT_MAXEVAL_REACHED:
-    case NLOPT_MAXTIME_REACHED: return QpStatus::max_iterations;
-    case NLOPT_INVALID_ARGS: return QpStatus::invalid_input;
-    default: return QpStatus::numerical_error;  // OUT_OF_MEMORY, FORCED_STOP
+    case NLOPT_MAXTIME_REACHED:
+      return QpStatus::max_iterations;
+    case NLOPT_INVALID_ARGS:
+      return QpStatus::invalid_input;
+    default:
+      return QpStatus::numerical_error;  // OUT_OF_MEMORY, FORCED_STOP
   }
 }
 
@@ -103,9 +106,7 @@ struct NloptSqp::Impl {
   };
   std::vector<NormData> norm_data;
 
-  double norm_scale(const NormConstraint& c) const {
-    return 2.0 * std::max(c.radius, settings.norm_scale_floor);
-  }
+  double norm_scale(const NormConstraint& c) const { return 2.0 * std::max(c.radius, settings.norm_scale_floor); }
   /// Scaled squared form h(x) of norm j (≤ 0 when satisfied for every sense, see below) and,
   /// if grad, its gradient. For greater_equal the sign is flipped so that h ≤ 0 is wanted.
   double norm_value(int j, const double* x, double* grad) const {
@@ -163,8 +164,7 @@ struct NloptSqp::Impl {
     const int n = p.n, m = p.m, q = p.p;
     if (n < 1 || n > max_vars || m < 0 || m > max_rows || q < 0 || q > n) return false;
     if (static_cast<int>(nc.size()) > max_norms) return false;
-    if (p.H.rows() < n || p.H.cols() < n || p.g.size() < n || p.lb.size() < n || p.ub.size() < n)
-      return false;
+    if (p.H.rows() < n || p.H.cols() < n || p.g.size() < n || p.lb.size() < n || p.ub.size() < n) return false;
     if (m > 0 && (p.A.rows() < m || p.A.cols() < n || p.b.size() < m)) return false;
     if (q > 0 && (p.E.rows() < q || p.E.cols() < n || p.f.size() < q)) return false;
     if (!p.H.topLeftCorner(n, n).allFinite() || !p.g.head(n).allFinite()) return false;
@@ -176,8 +176,7 @@ struct NloptSqp::Impl {
       if (std::isnan(lo) || std::isnan(hi) || lo == inf || hi == -inf || lo > hi) return false;
     }
     for (const NormConstraint& c : nc) {
-      if (c.dim < 1 || c.dim > 3 || c.B.cols() < n || !(c.radius >= 0.0) || !std::isfinite(c.radius))
-        return false;
+      if (c.dim < 1 || c.dim > 3 || c.B.cols() < n || !(c.radius >= 0.0) || !std::isfinite(c.radius)) return false;
       for (int i = 0; i < c.dim; ++i)
         if (!std::isfinite(c.a[i]) || !c.B.row(i).head(n).allFinite()) return false;
     }
@@ -192,10 +191,8 @@ struct NloptSqp::Impl {
       worst = std::max(worst, v);
       if (violated && v > tol) violated->push_back({kind, index});
     };
-    for (int i = 0; i < p.m; ++i)
-      note(p.A.row(i).head(n).dot(x) - p.b[i], ConstraintKind::inequality, i);
-    for (int i = 0; i < p.p; ++i)
-      note(std::abs(p.E.row(i).head(n).dot(x) - p.f[i]), ConstraintKind::equality, i);
+    for (int i = 0; i < p.m; ++i) note(p.A.row(i).head(n).dot(x) - p.b[i], ConstraintKind::inequality, i);
+    for (int i = 0; i < p.p; ++i) note(std::abs(p.E.row(i).head(n).dot(x) - p.f[i]), ConstraintKind::equality, i);
     for (int k = 0; k < n; ++k) {
       note(p.lb[k] - x[k], ConstraintKind::lower_bound, k);
       note(x[k] - p.ub[k], ConstraintKind::upper_bound, k);
@@ -314,26 +311,21 @@ struct NloptSqp::Impl {
     min_multiplier = 0.0;  // by construction
   }
   double stationarity = 0.0, min_multiplier = 0.0;
-  bool kkt_ok() const {
-    return stationarity <= settings.kkt_tolerance && min_multiplier >= -settings.kkt_tolerance;
-  }
+  bool kkt_ok() const { return stationarity <= settings.kkt_tolerance && min_multiplier >= -settings.kkt_tolerance; }
 };
 
 NloptSqp::NloptSqp(int max_vars, int max_rows, int max_norms, NloptSettings settings)
     : impl_(std::make_unique<Impl>()) {
-  if (max_vars < 1)
-    throw std::invalid_argument("NloptSqp: max_vars must be >= 1, got " + std::to_string(max_vars));
-  if (max_rows < 0)
-    throw std::invalid_argument("NloptSqp: max_rows must be >= 0, got " + std::to_string(max_rows));
-  if (max_norms < 0)
-    throw std::invalid_argument("NloptSqp: max_norms must be >= 0, got " + std::to_string(max_norms));
+  if (max_vars < 1) throw std::invalid_argument("NloptSqp: max_vars must be >= 1, got " + std::to_string(max_vars));
+  if (max_rows < 0) throw std::invalid_argument("NloptSqp: max_rows must be >= 0, got " + std::to_string(max_rows));
+  if (max_norms < 0) throw std::invalid_argument("NloptSqp: max_norms must be >= 0, got " + std::to_string(max_norms));
   if (settings.max_evaluations < 1)
     throw std::invalid_argument("NloptSettings.max_evaluations: expected >= 1, got " +
                                 std::to_string(settings.max_evaluations));
   auto positive = [](double v, const char* name) {
     if (!(v > 0.0) || !std::isfinite(v))
-      throw std::invalid_argument(std::string("NloptSettings.") + name +
-                                  ": expected a finite value > 0, got " + std::to_string(v));
+      throw std::invalid_argument(std::string("NloptSettings.") + name + ": expected a finite value > 0, got " +
+                                  std::to_string(v));
   };
   positive(settings.constraint_tolerance, "constraint_tolerance");
   positive(settings.feasibility_tolerance, "feasibility_tolerance");
@@ -395,7 +387,8 @@ const QpResult& NloptSqp::solve(const QpProblem& problem, std::span<const NormCo
     s.configure(opt, lo, hi);
 
     VecX x = x0 ? *x0 : VecX::Zero(n);
-    for (int k = 0; k < n; ++k) x[k] = std::clamp(x[k], lo[static_cast<std::size_t>(k)], hi[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < n; ++k)
+      x[k] = std::clamp(x[k], lo[static_cast<std::size_t>(k)], hi[static_cast<std::size_t>(k)]);
     double fmin = 0.0;
     const nlopt_result code = nlopt_optimize(opt, x.data(), &fmin);
     s.code = static_cast<int>(code);

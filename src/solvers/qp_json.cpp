@@ -28,9 +28,9 @@ class Reader {
   static std::string describe(const json& v) {
     std::string s = v.dump();
     if (s.size() > 40) s = s.substr(0, 37) + "...";
-    const char* type = v.is_string()  ? "a string "
-                       : v.is_array() ? "an array "
-                       : v.is_object() ? "an object "
+    const char* type = v.is_string()    ? "a string "
+                       : v.is_array()   ? "an array "
+                       : v.is_object()  ? "an object "
                        : v.is_boolean() ? "a boolean "
                        : v.is_null()    ? ""
                                         : "";
@@ -58,22 +58,18 @@ class Reader {
         if (lower) fail(key, "+inf is not a lower bound (use \"-inf\" or null for none)");
         return inf;
       }
-      fail(key, std::string("expected a number, null, \"") + (lower ? "-inf" : "inf") +
-                    "\", got " + describe(v));
+      fail(key, std::string("expected a number, null, \"") + (lower ? "-inf" : "inf") + "\", got " + describe(v));
     }
     return number(v, key);
   }
 
-  std::vector<double> vector(const json& v, const std::string& key, long expected,
-                             const std::string& why) const {
+  std::vector<double> vector(const json& v, const std::string& key, long expected, const std::string& why) const {
     if (!v.is_array()) fail(key, "expected an array of numbers, got " + describe(v));
     if (expected >= 0 && static_cast<long>(v.size()) != expected)
-      fail(key, "expected " + std::to_string(expected) + " numbers" + why + ", got " +
-                    std::to_string(v.size()));
+      fail(key, "expected " + std::to_string(expected) + " numbers" + why + ", got " + std::to_string(v.size()));
     std::vector<double> out;
     out.reserve(v.size());
-    for (std::size_t i = 0; i < v.size(); ++i)
-      out.push_back(number(v[i], key + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(number(v[i], key + "[" + std::to_string(i) + "]"));
     return out;
   }
 
@@ -203,7 +199,8 @@ json parse_document(std::string_view text, const Reader& rd) {
 long variable_count(const json& doc, const Reader& rd) {
   long n = -1;
   if (doc.contains("H")) {
-    if (!doc.at("H").is_array()) rd.fail("H", "expected an array of rows (arrays of numbers), got " + Reader::describe(doc.at("H")));
+    if (!doc.at("H").is_array())
+      rd.fail("H", "expected an array of rows (arrays of numbers), got " + Reader::describe(doc.at("H")));
     n = static_cast<long>(doc.at("H").size());
   } else if (doc.contains("g")) {
     if (!doc.at("g").is_array()) rd.fail("g", "expected an array of numbers, got " + Reader::describe(doc.at("g")));
@@ -232,8 +229,8 @@ void read_hessian(const json& doc, const Reader& rd, long n, QpProblem& pb) {
       if (std::abs(pb.H(i, j) - pb.H(j, i)) > kSymmetryTolerance * scale) {
         std::ostringstream s;
         s.precision(17);
-        s << "expected a symmetric matrix, H[" << i << "][" << j << "] = " << pb.H(i, j) << " but H["
-          << j << "][" << i << "] = " << pb.H(j, i);
+        s << "expected a symmetric matrix, H[" << i << "][" << j << "] = " << pb.H(i, j) << " but H[" << j << "][" << i
+          << "] = " << pb.H(j, i);
         rd.fail("H", s.str());
       }
 }
@@ -244,11 +241,13 @@ void read_bounds(const json& doc, const Reader& rd, long n, QpProblem& pb) {
     if (!doc.contains(key)) continue;
     const bool lower = key[0] == 'l';
     const json& v = doc.at(key);
-    if (!v.is_array()) rd.fail(key, "expected an array of numbers (or null, \"-inf\", \"inf\"), got " + Reader::describe(v));
+    if (!v.is_array())
+      rd.fail(key, "expected an array of numbers (or null, \"-inf\", \"inf\"), got " + Reader::describe(v));
     if (static_cast<long>(v.size()) != n)
       rd.fail(key, "expected " + std::to_string(n) + " entries (one per variable), got " + std::to_string(v.size()));
     for (long k = 0; k < n; ++k)
-      (lower ? pb.lb : pb.ub)[k] = rd.bound(v[static_cast<std::size_t>(k)], std::string(key) + "[" + std::to_string(k) + "]", lower);
+      (lower ? pb.lb : pb.ub)[k] =
+          rd.bound(v[static_cast<std::size_t>(k)], std::string(key) + "[" + std::to_string(k) + "]", lower);
   }
   for (long k = 0; k < n; ++k)
     if (pb.lb[k] > pb.ub[k]) {
@@ -267,7 +266,8 @@ QpProblem parse_qp_json(std::string_view text, std::string_view source) {
   const long n = variable_count(doc, rd);
   const auto rows_of = [&](const char* key) -> long {
     if (!doc.contains(key)) return 0;
-    if (!doc[key].is_array()) rd.fail(key, "expected an array of rows (arrays of numbers), got " + Reader::describe(doc[key]));
+    if (!doc[key].is_array())
+      rd.fail(key, "expected an array of rows (arrays of numbers), got " + Reader::describe(doc[key]));
     return static_cast<long>(doc[key].size());
   };
   const long m = rows_of("A"), p = rows_of("E");
@@ -308,13 +308,9 @@ QpProblem read_qp_json(const std::string& path) {
   return parse_qp_json(s.str(), path);
 }
 
-std::string qp_problem_to_json(const QpProblem& problem, int indent) {
-  return problem_json(problem).dump(indent);
-}
+std::string qp_problem_to_json(const QpProblem& problem, int indent) { return problem_json(problem).dump(indent); }
 
-std::string qp_result_to_json(const QpResult& result, int indent) {
-  return result_json(result).dump(indent);
-}
+std::string qp_result_to_json(const QpResult& result, int indent) { return result_json(result).dump(indent); }
 
 void write_qp_json(const std::string& path, const QpProblem& problem, const QpResult* result) {
   json j = problem_json(problem);

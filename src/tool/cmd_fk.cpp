@@ -15,7 +15,8 @@ namespace vfix::tool {
 namespace {
 
 const CommandSpec kFkSpec{
-    "fk", "ROBOT.urdf --tip LINK [--base LINK] --q v1,v2,... [--point x,y,z] [--json]",
+    "fk",
+    "ROBOT.urdf --tip LINK [--base LINK] --q v1,v2,... [--point x,y,z] [--json]",
     "Forward kinematics and the geometric Jacobian of a point of the tip frame, in the base frame.",
     {{"tip", "LINK", "the link whose frame the point is given in (required)"},
      {"base", "LINK", "base link of the chain (default: the URDF root)"},
@@ -126,8 +127,10 @@ int cmd_fk(const ArgList& argv) {
   }
 
   const FkResult fk = compute_fk(model, qv, point);
-  if (args.flag("json")) print_fk_json(model, qv, fk);
-  else print_fk_text(model, fk);
+  if (args.flag("json"))
+    print_fk_json(model, qv, fk);
+  else
+    print_fk_text(model, fk);
   return 0;
 }
 

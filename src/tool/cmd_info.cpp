@@ -65,19 +65,17 @@ int cmd_info(const ArgList& argv) {
     nlohmann::json fixed = nlohmann::json::array();
     for (const Joint& j : model.chain())
       if (!j.moves()) fixed.push_back(j.name);
-    const nlohmann::json out = {{"source", model.source()}, {"base", model.base_link()},
-                                {"tip", model.tip_link()},  {"dof", model.dof()},
-                                {"joints", joints},         {"fixed_joints", fixed},
+    const nlohmann::json out = {{"source", model.source()}, {"base", model.base_link()}, {"tip", model.tip_link()},
+                                {"dof", model.dof()},       {"joints", joints},          {"fixed_joints", fixed},
                                 {"links", model.links()}};
     std::cout << out.dump(2) << "\n";
     return 0;
   }
 
-  std::printf("%s: chain %s -> %s, %d DOF (%zu joints, %zu links)\n", model.source().c_str(),
-              model.base_link().c_str(), model.tip_link().c_str(), model.dof(), model.chain().size(),
-              model.links().size());
-  std::printf("  %-3s %-16s %-11s %-26s %-12s %-12s %s\n", "#", "joint", "type", "axis (joint frame)",
-              "lower", "upper", "velocity");
+  std::printf("%s: chain %s -> %s, %d DOF (%zu joints, %zu links)\n", model.source().c_str(), model.base_link().c_str(),
+              model.tip_link().c_str(), model.dof(), model.chain().size(), model.links().size());
+  std::printf("  %-3s %-16s %-11s %-26s %-12s %-12s %s\n", "#", "joint", "type", "axis (joint frame)", "lower", "upper",
+              "velocity");
   for (int k = 0; k < model.dof(); ++k) {
     const Joint& j = model.joint(k);
     char axis[64];
@@ -85,8 +83,7 @@ int cmd_info(const ArgList& argv) {
     const std::string u = unit_of(j.type, false);
     std::printf("  %-3d %-16s %-11s %-26s %-12s %-12s %s %s\n", k + 1, j.name.c_str(),
                 std::string(to_string(j.type)).c_str(), axis, (fmt_limit(j.lower) + " " + u).c_str(),
-                (fmt_limit(j.upper) + " " + u).c_str(), fmt_limit(j.velocity).c_str(),
-                unit_of(j.type, true).c_str());
+                (fmt_limit(j.upper) + " " + u).c_str(), fmt_limit(j.velocity).c_str(), unit_of(j.type, true).c_str());
   }
   std::string fixed;
   for (const Joint& j : model.chain())

@@ -12,7 +12,8 @@
 namespace vfix::tool {
 namespace {
 
-const CommandSpec kQpSpec{"qp", "PROBLEM.json [--solver active-set|nlopt]",
+const CommandSpec kQpSpec{"qp",
+                          "PROBLEM.json [--solver active-set|nlopt]",
                           "Solves one QP from a file (e.g. a failure dump of vfix run) and prints the result as JSON.",
                           {{"solver", "NAME", "active-set (default) or nlopt"}}};
 
@@ -25,8 +26,7 @@ int cmd_qp(const ArgList& argv) {
     return 0;
   }
   if (args.positional().size() != 1)
-    throw UsageError("expected one PROBLEM.json, got " + std::to_string(args.positional().size()) +
-                     " arguments");
+    throw UsageError("expected one PROBLEM.json, got " + std::to_string(args.positional().size()) + " arguments");
   const std::string solver = args.value("solver").value_or("active-set");
   if (solver != "active-set" && solver != "nlopt")
     throw UsageError("--solver: expected active-set or nlopt, got '" + solver + "'");

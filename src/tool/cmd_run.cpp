@@ -79,7 +79,8 @@ void dump_failures(const std::string& dir, const RunReport& report) {
   const std::int64_t missed = report.counters.failures - static_cast<std::int64_t>(written.size());
   std::fprintf(stderr, "vfix run: --dump-failures: %zu failing cycles written to %s%s\n", written.size(), dir.c_str(),
                missed > 0 ? (" (" + std::to_string(missed) + " more not written: the first " +
-                             std::to_string(kMaxDumpedFailures) + " are kept)").c_str()
+                             std::to_string(kMaxDumpedFailures) + " are kept)")
+                                .c_str()
                           : "");
 }
 
@@ -146,8 +147,8 @@ int cmd_run(const ArgList& args) {
   if (a.flag("json")) {
     const std::string json = run_report_to_json(report);
     std::cout << (wall ? with_realtime_json(json, wall->timing(), report) : json) << "\n";
-  }
-  else if (!a.flag("quiet")) print_run_summary(stdout, report);
+  } else if (!a.flag("quiet"))
+    print_run_summary(stdout, report);
   if (wall && !a.flag("json") && !a.flag("quiet")) print_realtime_summary(stdout, wall->timing(), report);
   return a.flag("strict") ? strict_verdict(report) : 0;
 }

@@ -14,8 +14,10 @@ bool angular(FixtureType t) { return t == FixtureType::direction || t == Fixture
 
 std::string micro(double value, bool is_angle) {
   char buf[64];
-  if (is_angle) std::snprintf(buf, sizeof buf, "%.4g°", value * 180.0 / std::numbers::pi);
-  else std::snprintf(buf, sizeof buf, "%.4g µm", value * 1e6);
+  if (is_angle)
+    std::snprintf(buf, sizeof buf, "%.4g°", value * 180.0 / std::numbers::pi);
+  else
+    std::snprintf(buf, sizeof buf, "%.4g µm", value * 1e6);
   return buf;
 }
 
@@ -32,7 +34,8 @@ std::string residuals_text(const PhaseReport& phase) {
     res += (res.empty() ? "" : ", ") + f.label + (f.hard ? "" : " (soft)") + " " + micro(f.max_residual, a);
     // A fixture violated when the phase began was being brought back: say where it ended.
     if (f.violated_at_start)
-      res += " (violated at the start: " + micro(f.initial_residual, a) + ", at the end " + micro(f.final_residual, a) + ")";
+      res += " (violated at the start: " + micro(f.initial_residual, a) + ", at the end " + micro(f.final_residual, a) +
+             ")";
   }
   return res.empty() ? "(no fixtures)" : res;
 }
@@ -56,7 +59,8 @@ void print_timing(std::FILE* out, const char* what, const TimingStats& t) {
 void print_run_summary(std::FILE* out, const RunReport& r) {
   std::fprintf(out, "vfix run %s: %lld cycles (%.3f s simulated at %g Hz) in %.2f s\n", r.scenario.c_str(),
                static_cast<long long>(r.cycles), r.duration_s, r.rate_hz, r.wall_s);
-  std::fprintf(out, "%-16s %8s  %-28s %s\n", "phase", "cycles", "status", "largest residual per fixture (<= 0: satisfied)");
+  std::fprintf(out, "%-16s %8s  %-28s %s\n", "phase", "cycles", "status",
+               "largest residual per fixture (<= 0: satisfied)");
   for (const auto& phase : r.phases) print_phase(out, phase);
   std::fprintf(out, "hard-fixture violations that grew: %lld%s\n", static_cast<long long>(r.hard_violations),
                r.hard_violations == 0 ? " (every hard fixture held or was being recovered)" : "");

@@ -55,7 +55,8 @@ std::string pack_float32(const std::vector<double>& v, double offset) {
   std::string bytes(v.size() * 4, '\0');
   for (std::size_t i = 0; i < v.size(); ++i) {
     auto bits = std::bit_cast<std::uint32_t>(static_cast<float>(v[i] - offset));
-    for (int b = 0; b < 4; ++b) bytes[4 * i + static_cast<std::size_t>(b)] = static_cast<char>((bits >> (8 * b)) & 0xffu);
+    for (int b = 0; b < 4; ++b)
+      bytes[4 * i + static_cast<std::size_t>(b)] = static_cast<char>((bits >> (8 * b)) & 0xffu);
   }
   return base64(bytes);
 }
@@ -69,8 +70,7 @@ std::string base64(const std::string& bytes) {
     std::uint32_t chunk = 0;
     for (std::size_t b = 0; b < 3; ++b)
       chunk = (chunk << 8) | (b < left ? static_cast<unsigned char>(bytes[i + b]) : 0u);
-    for (std::size_t c = 0; c < 4; ++c)
-      out.push_back(c <= left ? alphabet[(chunk >> (18 - 6 * c)) & 63u] : '=');
+    for (std::size_t c = 0; c < 4; ++c) out.push_back(c <= left ? alphabet[(chunk >> (18 - 6 * c)) & 63u] : '=');
   }
   return out;
 }

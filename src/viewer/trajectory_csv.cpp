@@ -12,9 +12,12 @@ namespace {
 /// A cell as the run writes it (shortest round trip; nan, inf, -inf spelled out); empty → NaN.
 bool parse_cell(const std::string& s, double& v) {
   constexpr double inf = std::numeric_limits<double>::infinity();
-  if (s.empty() || s == "nan") v = std::numeric_limits<double>::quiet_NaN();
-  else if (s == "inf") v = inf;
-  else if (s == "-inf") v = -inf;
+  if (s.empty() || s == "nan")
+    v = std::numeric_limits<double>::quiet_NaN();
+  else if (s == "inf")
+    v = inf;
+  else if (s == "-inf")
+    v = -inf;
   else {
     const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
     return r.ec == std::errc() && r.ptr == s.data() + s.size();
@@ -28,9 +31,12 @@ enum Slot : int { phase_slot = -1, status_slot = -2, conflict_slot = -3 };
 std::vector<int> slots(const std::string& path, const std::vector<std::string>& header, TrajectoryTable& t) {
   std::vector<int> slot;
   for (const auto& h : header) {
-    if (h == "phase") slot.push_back(phase_slot);
-    else if (h == "status") slot.push_back(status_slot);
-    else if (h == "conflict") slot.push_back(conflict_slot);
+    if (h == "phase")
+      slot.push_back(phase_slot);
+    else if (h == "status")
+      slot.push_back(status_slot);
+    else if (h == "conflict")
+      slot.push_back(conflict_slot);
     else {
       slot.push_back(static_cast<int>(t.names.size()));
       t.names.push_back(h);
@@ -61,11 +67,16 @@ TrajectoryTable load_trajectory_csv(const std::string& path) {
                                     std::to_string(header.size()));
       for (std::size_t c = 0; c < f.size(); ++c) {
         double v = 0.0;
-        if (slot[c] == phase_slot) t.phase.push_back(f[c]);
-        else if (slot[c] == status_slot) t.status.push_back(f[c]);
-        else if (slot[c] == conflict_slot) t.conflict.push_back(f[c]);
-        else if (parse_cell(f[c], v)) t.columns[static_cast<std::size_t>(slot[c])].push_back(v);
-        else throw std::invalid_argument(at + "column '" + header[c] + "': expected a number, got '" + f[c] + "'");
+        if (slot[c] == phase_slot)
+          t.phase.push_back(f[c]);
+        else if (slot[c] == status_slot)
+          t.status.push_back(f[c]);
+        else if (slot[c] == conflict_slot)
+          t.conflict.push_back(f[c]);
+        else if (parse_cell(f[c], v))
+          t.columns[static_cast<std::size_t>(slot[c])].push_back(v);
+        else
+          throw std::invalid_argument(at + "column '" + header[c] + "': expected a number, got '" + f[c] + "'");
       }
     }
     return t;

@@ -38,8 +38,10 @@ ViewerData viewer_data(const Scenario& scenario, const RobotModel& robot, const 
     if (!reported && trajectory.rows() > 0) state = &probe.at(joints_at(robot, trajectory, first));
     for (std::size_t i = 0; i < phase.fixtures.size(); ++i) {
       double allowance = 0.0;
-      if (reported) allowance = report->phases[p].fixtures[i].allowance;
-      else if (state) allowance = fixture_allowance(*make_fixture(scenario, phase.fixtures[i]), *state, cfg);
+      if (reported)
+        allowance = report->phases[p].fixtures[i].allowance;
+      else if (state)
+        allowance = fixture_allowance(*make_fixture(scenario, phase.fixtures[i]), *state, cfg);
       v.fixtures.push_back({phase.fixtures[i], allowance});
     }
     d.phases.push_back(std::move(v));

@@ -22,22 +22,40 @@ json robot_json(const ViewerData& d) {
     json origin = json::array();
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) origin.push_back(m(r, c));
-    joints.push_back({{"name", j.name}, {"type", to_string(j.type)}, {"parent", j.parent_link},
-                      {"child", j.child_link}, {"origin", origin}, {"axis", vec(j.axis)},
+    joints.push_back({{"name", j.name},
+                      {"type", to_string(j.type)},
+                      {"parent", j.parent_link},
+                      {"child", j.child_link},
+                      {"origin", origin},
+                      {"axis", vec(j.axis)},
                       {"column", j.moves() ? json("q_" + j.name) : json(nullptr)}});
   }
-  return {{"joints", joints}, {"links", d.robot->links()}, {"shaft_length", d.shaft_length},
+  return {{"joints", joints},
+          {"links", d.robot->links()},
+          {"shaft_length", d.shaft_length},
           {"shaft_radius", d.shaft_radius}};
 }
 
 json fixture_json(const ViewerFixture& vf, double slack) {
   const FixtureSpec& f = vf.spec;
-  return {{"type", to_string(f.type)}, {"label", f.options.label}, {"column", "res_" + f.options.label},
-          {"epsilon", f.epsilon}, {"angle_epsilon", f.angle_epsilon}, {"allowance", vf.allowance},
-          {"slack", slack}, {"point", vec(f.point)}, {"direction", vec(f.direction)}, {"normal", vec(f.normal)},
-          {"side", f.side == PlaneSide::on ? "on" : "below"}, {"center", vec(f.center)}, {"radius", f.radius},
-          {"mode", f.mode == SphereMode::surface ? "surface" : "inside"}, {"offset", f.offset},
-          {"apex", vec(f.apex)}, {"axis", vec(f.axis)}, {"half_angle", f.half_angle}};
+  return {{"type", to_string(f.type)},
+          {"label", f.options.label},
+          {"column", "res_" + f.options.label},
+          {"epsilon", f.epsilon},
+          {"angle_epsilon", f.angle_epsilon},
+          {"allowance", vf.allowance},
+          {"slack", slack},
+          {"point", vec(f.point)},
+          {"direction", vec(f.direction)},
+          {"normal", vec(f.normal)},
+          {"side", f.side == PlaneSide::on ? "on" : "below"},
+          {"center", vec(f.center)},
+          {"radius", f.radius},
+          {"mode", f.mode == SphereMode::surface ? "surface" : "inside"},
+          {"offset", f.offset},
+          {"apex", vec(f.apex)},
+          {"axis", vec(f.axis)},
+          {"half_angle", f.half_angle}};
 }
 
 /// Residuals, times and iterations keep the worst of the cycles a row stands for.
@@ -61,8 +79,8 @@ void check(const ViewerData& d) {
   if (t.rows() == 0) throw std::invalid_argument("viewer: the trajectory has no rows");
   if (t.status.size() != t.rows() || t.columns.size() != t.names.size())
     throw std::invalid_argument("viewer: the trajectory's phase, status and column counts differ");
-  std::vector<std::string> need = {"cycle", "tip_x", "tip_y", "tip_z", "axis_x", "axis_y", "axis_z", "solve_us",
-                                   "cycle_us", "qp_iterations", "in_dx", "in_dy", "in_dz"};
+  std::vector<std::string> need = {"cycle",    "tip_x",    "tip_y",         "tip_z", "axis_x", "axis_y", "axis_z",
+                                   "solve_us", "cycle_us", "qp_iterations", "in_dx", "in_dy",  "in_dz"};
   for (const Joint& j : d.robot->chain())
     if (j.moves()) need.push_back("q_" + j.name);
   for (const auto& p : d.phases)
@@ -81,10 +99,14 @@ std::string escape_markup(const std::string& s) {
   std::string out;
   out.reserve(s.size());
   for (char c : s) {
-    if (c == '<') out += "\\u003c";
-    else if (c == '>') out += "\\u003e";
-    else if (c == '&') out += "\\u0026";
-    else out.push_back(c);
+    if (c == '<')
+      out += "\\u003c";
+    else if (c == '>')
+      out += "\\u003e";
+    else if (c == '&')
+      out += "\\u0026";
+    else
+      out.push_back(c);
   }
   return out;
 }
@@ -117,16 +139,18 @@ std::string viewer_json(const ViewerData& d) {
     if (name.rfind("res_", 0) == 0) labels.push_back(name.substr(4));
   }
   json runs = json::array();
-  for (const auto& r : status_runs(t.status, t.column("cycle"), total, names)) runs.push_back({r.first, r.count, r.status});
+  for (const auto& r : status_runs(t.status, t.column("cycle"), total, names))
+    runs.push_back({r.first, r.count, r.status});
   json phases = json::array();
   for (const auto& p : d.phases) {
     json fx = json::array();
     for (const auto& f : p.fixtures) fx.push_back(fixture_json(f, d.slack));
     phases.push_back({{"name", p.name}, {"first", p.first_cycle}, {"count", p.cycles}, {"fixtures", fx}});
   }
-  const json page = {{"title", d.title}, {"rate_hz", d.rate_hz}, {"cycles", total}, {"rows", kept.size()},
-                     {"stride", stride}, {"robot", robot_json(d)}, {"phases", phases}, {"labels", labels},
-                     {"status_names", names}, {"status", base64(status_bytes)}, {"runs", runs}, {"columns", columns}};
+  const json page = {
+      {"title", d.title},      {"rate_hz", d.rate_hz},           {"cycles", total},  {"rows", kept.size()},
+      {"stride", stride},      {"robot", robot_json(d)},         {"phases", phases}, {"labels", labels},
+      {"status_names", names}, {"status", base64(status_bytes)}, {"runs", runs},     {"columns", columns}};
   return escape_markup(page.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 

@@ -82,8 +82,7 @@ class MockCycle {
           const double s = model_.velocity_limits()[k] * dt_ * scale;
           double d = gain * (target[k] - q[k]) + in.linear[k % 3];
           d = std::clamp(d, -s, s);
-          if (respect_limits)
-            d = std::clamp(q[k] + d, model_.lower_limits()[k], model_.upper_limits()[k]) - q[k];
+          if (respect_limits) d = std::clamp(q[k] + d, model_.lower_limits()[k], model_.upper_limits()[k]) - q[k];
           result_.dq[k] = d;
         }
         result_.status = CycleStatus::ok;
@@ -104,12 +103,12 @@ class MockCycle {
   const QpProblem& last_problem() const noexcept { return problem_; }
   const RobotModel& model() const noexcept { return model_; }
 
-  VecX target;                 ///< track: where the joints are pulled
-  double gain = 0.5;           ///< track: fraction of the error per cycle (before clamping)
-  double scale = 1.0;          ///< track: fraction of the increment box used (> 1: too big)
-  bool respect_limits = true;  ///< track: clamp q + Δq to the joint limits
+  VecX target;                                   ///< track: where the joints are pulled
+  double gain = 0.5;                             ///< track: fraction of the error per cycle (before clamping)
+  double scale = 1.0;                            ///< track: fraction of the increment box used (> 1: too big)
+  bool respect_limits = true;                    ///< track: clamp q + Δq to the joint limits
   CycleStatus status = CycleStatus::infeasible;  ///< fixed mode
-  SimulatedClock* clock = nullptr;  ///< if set: advance it by advance_by every advance_every steps
+  SimulatedClock* clock = nullptr;               ///< if set: advance it by advance_by every advance_every steps
   int advance_every = 0;
   double advance_by = 0.0;
   long steps = 0;
@@ -118,13 +117,20 @@ class MockCycle {
   double garbage_value() noexcept {
     const double inf = std::numeric_limits<double>::infinity();
     switch (static_cast<int>(uniform_(rng_) * 8.0)) {
-      case 0: return std::numeric_limits<double>::quiet_NaN();
-      case 1: return inf;
-      case 2: return -inf;
-      case 3: return 1e300 * (uniform_(rng_) - 0.5);
-      case 4: return 1.0 * (uniform_(rng_) - 0.5);
-      case 5: return 1e-3 * (uniform_(rng_) - 0.5);
-      default: return 1e-4 * (uniform_(rng_) - 0.5);
+      case 0:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 1:
+        return inf;
+      case 2:
+        return -inf;
+      case 3:
+        return 1e300 * (uniform_(rng_) - 0.5);
+      case 4:
+        return 1.0 * (uniform_(rng_) - 0.5);
+      case 5:
+        return 1e-3 * (uniform_(rng_) - 0.5);
+      default:
+        return 1e-4 * (uniform_(rng_) - 0.5);
     }
   }
 
@@ -144,10 +150,14 @@ OperatorInput random_input(Rng& rng) {
   const double inf = std::numeric_limits<double>::infinity();
   auto value = [&]() {
     switch (static_cast<int>(u(rng) * 10.0)) {
-      case 0: return std::numeric_limits<double>::quiet_NaN();
-      case 1: return (u(rng) < 0.5 ? -inf : inf);
-      case 2: return 1e12 * (u(rng) - 0.5);
-      default: return 1e-3 * (u(rng) - 0.5);
+      case 0:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 1:
+        return (u(rng) < 0.5 ? -inf : inf);
+      case 2:
+        return 1e12 * (u(rng) - 0.5);
+      default:
+        return 1e-3 * (u(rng) - 0.5);
     }
   };
   OperatorInput in;

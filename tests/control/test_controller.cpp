@@ -30,16 +30,16 @@ struct Rig {
   MockCycle cycle;
   BasicController<MockCycle> ctl;
 
-  explicit Rig(LoopbackSettings ls = {}, ControllerSettings cs = {},
-               MockCycle::Mode mode = MockCycle::Mode::track, int dof = 3)
-      : model(vfix::test::make_chain(dof)), driver(VecX::Zero(dof), std::move(ls)),
-        cycle(model, cs.period_s, mode), ctl(driver, clock, cycle, cs) {
+  explicit Rig(LoopbackSettings ls = {}, ControllerSettings cs = {}, MockCycle::Mode mode = MockCycle::Mode::track,
+               int dof = 3)
+      : model(vfix::test::make_chain(dof)),
+        driver(VecX::Zero(dof), std::move(ls)),
+        cycle(model, cs.period_s, mode),
+        ctl(driver, clock, cycle, cs) {
     ctl.start();
   }
   /// One cycle with a fresh (or the given) input timestamp.
-  const CycleTelemetry& step(const OperatorInput& in = {}) {
-    return ctl.cycle(in, ctl.next_cycle_time());
-  }
+  const CycleTelemetry& step(const OperatorInput& in = {}) { return ctl.cycle(in, ctl.next_cycle_time()); }
   VecX box() const { return model.velocity_limits() * kDt; }
   bool within_step(const VecX& cmd, const VecX& measured) const {
     return ((cmd - measured).cwiseAbs() - box()).maxCoeff() <= kTol;
@@ -168,8 +168,8 @@ TEST_CASE("controller: operator watchdog holds within T + one cycle of the last 
   CHECK(first_hold - frozen <= cs.input_timeout_s + cs.period_s + 1e-12);
 
   SECTION("a NaN or infinite timestamp is stale") {
-    for (double stamp : {std::nan(""), std::numeric_limits<double>::infinity(),
-                         -std::numeric_limits<double>::infinity()}) {
+    for (double stamp :
+         {std::nan(""), std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
       const CycleTelemetry& t = rig.ctl.cycle(OperatorInput{}, stamp);
       CHECK(t.status == ControlStatus::hold);
       CHECK(t.stale_input);
@@ -326,8 +326,7 @@ TEST_CASE("controller: every command finite and within the limits, random faults
   CHECK(c.writes + c.write_errors + c.silent == c.cycles);
   int dropped_events = 0;
   for (int k = 0; k < n; ++k)
-    if (rig.driver.recording().events[static_cast<std::size_t>(k)] & LoopbackRecording::dropped)
-      ++dropped_events;
+    if (rig.driver.recording().events[static_cast<std::size_t>(k)] & LoopbackRecording::dropped) ++dropped_events;
   CHECK(rig.driver.dropped_commands() == dropped_events);
   CHECK(rig.driver.dropped_commands() > 0);
 }
@@ -498,6 +497,7 @@ TEST_CASE("controller: a non-finite measurement gives invalid_input and a hold")
    public:
     NanDriver() : HardwareDriver(3) {}
     int reads = 0;
+
    protected:
     DriverReturn do_read(double time_s, JointState& out) noexcept override {
       out.position.setConstant(0.01);
@@ -559,8 +559,7 @@ TEST_CASE("controller: setup validates settings and limits, naming the culprit")
                     Catch::Contains("joint 2") && Catch::Contains("velocity"));
   lim = JointLimits::from(model);
   lim.upper = VecX::Zero(2);
-  CHECK_THROWS_WITH(BasicController<MockCycle>(driver, clock, cycle, lim),
-                    Catch::Contains("expected 3 entries"));
+  CHECK_THROWS_WITH(BasicController<MockCycle>(driver, clock, cycle, lim), Catch::Contains("expected 3 entries"));
 }
 
 TEST_CASE("telemetry: timing statistics by nearest rank") {

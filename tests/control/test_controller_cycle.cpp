@@ -32,8 +32,7 @@ Tip tip_of(const RobotModel& model, KinematicsWorkspace& ws, const VecX& q) {
 }  // namespace
 
 TEST_CASE("controller + CycleSolver: a hard plane holds under faults and bad input") {
-  const RobotModel model =
-      load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_robot.urdf", "tool_tip");
+  const RobotModel model = load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_robot.urdf", "tool_tip");
   KinematicsWorkspace ws(model);
   const VecX q0 = VecX::Zero(model.dof());
   const Tip start = tip_of(model, ws, q0);
@@ -104,18 +103,17 @@ TEST_CASE("controller + CycleSolver: a hard plane holds under faults and bad inp
   CHECK(deepest > -eps);  // it did reach the plane (0.3 mm in about 0.3 s)
   CHECK(ok > n / 2);
   CHECK(invalid > n / 10);
-  CHECK(holds > 0);      // the stall
+  CHECK(holds > 0);            // the stall
   CHECK(faults >= n / 5 - 1);  // the write error at 80 % of the run
   CHECK(driver.commands_received() == ctl.counters().writes + ctl.counters().write_errors);
   const TimingStats cyc = ctl.cycle_times().stats(), sol = ctl.solve_times().stats();
-  WARN("retinal robot, 1 hard plane, linear mode: cycle_us median " << cyc.median * 1e6
-       << " p99 " << cyc.p99 * 1e6 << " p99.9 " << cyc.p999 * 1e6 << " max " << cyc.max * 1e6
+  WARN("retinal robot, 1 hard plane, linear mode: cycle_us median "
+       << cyc.median * 1e6 << " p99 " << cyc.p99 * 1e6 << " p99.9 " << cyc.p999 * 1e6 << " max " << cyc.max * 1e6
        << "; solve_us median " << sol.median * 1e6 << " (" << cyc.count << " cycles)");
 }
 
 TEST_CASE("controller + CycleSolver: the period must equal the cycle's dt") {
-  const RobotModel model =
-      load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_robot.urdf", "tool_tip");
+  const RobotModel model = load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_robot.urdf", "tool_tip");
   CycleConfig cfg;
   cfg.dt = 2e-3;
   CycleSolver solver(model, {}, cfg);

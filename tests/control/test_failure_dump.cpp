@@ -72,8 +72,7 @@ TEST_CASE("failure dump: a captured QP is written as JSON that reads back unchan
 }
 
 TEST_CASE("failure dump: an infeasible CycleSolver cycle is captured and stays infeasible") {
-  const RobotModel model =
-      load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_robot.urdf", "tool_tip");
+  const RobotModel model = load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_robot.urdf", "tool_tip");
   KinematicsWorkspace ws(model);
   const VecX q0 = VecX::Zero(model.dof());
   forward_kinematics(model, ws, q0);

@@ -22,9 +22,9 @@ JointCommand command(const VecX& q, double t) {
 }  // namespace
 
 // LoopbackDriver is not movable (HardwareDriver is not copyable); build in place instead.
-#define ACTIVE_DRIVER(name, x0, settings)                 \
-  LoopbackDriver name(x0, settings);                      \
-  REQUIRE(name.configure() == DriverReturn::ok);          \
+#define ACTIVE_DRIVER(name, x0, settings)        \
+  LoopbackDriver name(x0, settings);             \
+  REQUIRE(name.configure() == DriverReturn::ok); \
   REQUIRE(name.activate() == DriverReturn::ok)
 
 TEST_CASE("loopback: ideal driver, the command of cycle k is the state of cycle k+1") {
@@ -264,8 +264,7 @@ TEST_CASE("loopback: random faults are seeded and every command is accounted for
   CHECK(a.cycles() == n);
   CHECK(a.recording().size == 500);
   CHECK(a.unrecorded_cycles() == n - 500);
-  CHECK(a.commands_applied() + a.dropped_commands() + a.stalled_commands() + a.write_errors() ==
-        a.commands_received());
+  CHECK(a.commands_applied() + a.dropped_commands() + a.stalled_commands() + a.write_errors() == a.commands_received());
 }
 
 TEST_CASE("loopback: replay feeds back the recorded cycles exactly") {
@@ -320,7 +319,7 @@ TEST_CASE("loopback: lifecycle") {
   CHECK(d.activate() == DriverReturn::error);
   REQUIRE(d.configure() == DriverReturn::ok);
   CHECK(d.state() == LifecycleState::inactive);
-  CHECK(d.read(0.0, st) == DriverReturn::ok);  // inactive: reads work ...
+  CHECK(d.read(0.0, st) == DriverReturn::ok);                          // inactive: reads work ...
   CHECK(d.write(command(VecX::Zero(2), 0.0)) == DriverReturn::error);  // ... writes do not
   REQUIRE(d.activate() == DriverReturn::ok);
   CHECK(d.write(command(VecX::Zero(2), 0.0)) == DriverReturn::ok);

@@ -33,8 +33,7 @@ class ProbeCycle {
     allocations.reserve(capacity);
   }
   const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& in) noexcept {
-    if (allocations.size() < allocations.capacity())
-      allocations.push_back(vfix::test::allocation_count());
+    if (allocations.size() < allocations.capacity()) allocations.push_back(vfix::test::allocation_count());
     policy.store(sched_getscheduler(0), std::memory_order_relaxed);
     return mock.step(q, in);
   }
@@ -160,8 +159,7 @@ TEST_CASE("realtime loop: settings are validated; real-time scheduling is report
   Rig rig(10.0);  // one post before start() keeps every cycle running the cycle
   using Loop = BasicRealtimeLoop<ProbeCycle>;
   CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.priority = 200}), Catch::Contains("priority"));
-  CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.telemetry_capacity = 0}),
-                    Catch::Contains("telemetry_capacity"));
+  CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.telemetry_capacity = 0}), Catch::Contains("telemetry_capacity"));
   CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.max_cycles = -1}), Catch::Contains("max_cycles"));
 
   RealtimeSettings s{.priority = 10, .max_cycles = 20};

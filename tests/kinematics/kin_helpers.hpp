@@ -10,9 +10,7 @@
 
 namespace vfix::kin_test {
 
-inline std::string shipped(const std::string& name) {
-  return std::string(VFIX_SOURCE_DIR) + "/data/urdf/" + name;
-}
+inline std::string shipped(const std::string& name) { return std::string(VFIX_SOURCE_DIR) + "/data/urdf/" + name; }
 
 /// URDF rpy: fixed axes X (roll), then Y (pitch), then Z (yaw): R = Rz(y)·Ry(p)·Rx(r), written out
 /// element by element (deliberately not through Eigen's AngleAxis).
@@ -20,9 +18,8 @@ inline Eigen::Matrix3d rpy_matrix(double r, double p, double y) {
   const double cr = std::cos(r), sr = std::sin(r), cp = std::cos(p), sp = std::sin(p);
   const double cy = std::cos(y), sy = std::sin(y);
   Eigen::Matrix3d m;
-  m << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-       sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-       -sp,     cp * sr,                cp * cr;
+  m << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+      -sp, cp * sr, cp * cr;
   return m;
 }
 

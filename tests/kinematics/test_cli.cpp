@@ -108,7 +108,8 @@ TEST_CASE("vfix fk --json matches the library") {
   VecX q(7);
   q << 0.1, -0.5, 0.3, -2.0, 0.4, 1.6, -0.7;
   const Vec3 point(0.01, -0.02, 0.03);
-  const Run r = run_tool("fk '" + file + "' --tip tool_tip --q -0.1,-0.5,0.3,-2.0,0.4,1.6,-0.7 --point=0.01,-0.02,0.03 --json");
+  const Run r =
+      run_tool("fk '" + file + "' --tip tool_tip --q -0.1,-0.5,0.3,-2.0,0.4,1.6,-0.7 --point=0.01,-0.02,0.03 --json");
   INFO(r.err);
   REQUIRE(r.code == 0);
   q[0] = -0.1;
@@ -120,7 +121,8 @@ TEST_CASE("vfix fk --json matches the library") {
   Matrix6X jac(6, 7);
   point_jacobian(model, ws, tip, point, jac);
   REQUIRE(j.at("position").size() == 3);
-  for (int i = 0; i < 3; ++i) CHECK(j.at("position")[static_cast<std::size_t>(i)].get<double>() == Approx(p[i]).margin(1e-15));
+  for (int i = 0; i < 3; ++i)
+    CHECK(j.at("position")[static_cast<std::size_t>(i)].get<double>() == Approx(p[i]).margin(1e-15));
   REQUIRE(j.at("rotation").size() == 3);
   for (int r2 = 0; r2 < 3; ++r2)
     for (int c = 0; c < 3; ++c)

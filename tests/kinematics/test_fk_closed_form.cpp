@@ -125,10 +125,7 @@ Eigen::Matrix4d dh_step(double a, double alpha, double d, double theta) {
   // Craig: RotX(alpha) TransX(a) RotZ(theta) TransZ(d), multiplied out by hand.
   const double ca = std::cos(alpha), sa = std::sin(alpha), ct = std::cos(theta), st = std::sin(theta);
   Eigen::Matrix4d m;
-  m << ct, -st, 0, a,
-       st * ca, ct * ca, -sa, -sa * d,
-       st * sa, ct * sa, ca, ca * d,
-       0, 0, 0, 1;
+  m << ct, -st, 0, a, st * ca, ct * ca, -sa, -sa * d, st * sa, ct * sa, ca, ca * d, 0, 0, 0, 1;
   return m;
 }
 
@@ -180,8 +177,8 @@ TEST_CASE("modified-DH builder reproduces panda.urdf") {
   Pose flange = Pose::Identity(), tool = Pose::Identity();
   flange.translation() = Vec3(0, 0, 0.107);
   tool.translation() = Vec3(0, 0, 0.1);
-  const RobotModel dh = make_modified_dh_model(rows, "panda_link0",
-                                               {{"panda_joint8", "panda_link8", flange}, {"tool_tip_joint", "tool_tip", tool}});
+  const RobotModel dh = make_modified_dh_model(
+      rows, "panda_link0", {{"panda_joint8", "panda_link8", flange}, {"tool_tip_joint", "tool_tip", tool}});
   REQUIRE(dh.dof() == 7);
   REQUIRE(dh.links() == urdf.links());
   CHECK(dh.source() == "<modified DH>");

@@ -31,9 +31,12 @@ std::string chain(const J2& j2, const std::string& more_links = "", const std::s
          "\n <joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>"
          "<origin xyz=\"0 0 0.1\"/><axis xyz=\"0 0 1\"/>"
          "<limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint>\n"
-         " <joint name=\"j2\" type=\"" + j2.type + "\"><parent link=\"b\"/><child link=\"c\"/>"
-         "<origin xyz=\"" + j2.xyz + "\" rpy=\"" + j2.rpy + "\"/>" + j2.axis + j2.limit + j2.extra +
-         "</joint>\n" + more_joints + "</robot>\n";
+         " <joint name=\"j2\" type=\"" +
+         j2.type +
+         "\"><parent link=\"b\"/><child link=\"c\"/>"
+         "<origin xyz=\"" +
+         j2.xyz + "\" rpy=\"" + j2.rpy + "\"/>" + j2.axis + j2.limit + j2.extra + "</joint>\n" + more_joints +
+         "</robot>\n";
 }
 
 J2 with(void (*edit)(J2&)) {
@@ -55,84 +58,181 @@ struct Case {
 std::vector<Case> cases() {
   return {
       // --- what only vfix rejects (urdfdom accepts these models) ---
-      {"lower above upper", chain(with([](J2& j) { j.limit = "<limit lower=\"0.2\" upper=\"0.1\" velocity=\"1\" effort=\"1\"/>"; })),
-       "c", "", {"joint 'j2'", "lower limit 0.2 is above upper limit 0.1"}},
-      {"zero axis", chain(with([](J2& j) { j.axis = "<axis xyz=\"0 0 0\"/>"; })), "c", "", {"joint 'j2'", "axis", "zero length"}},
-      {"tiny axis", chain(with([](J2& j) { j.axis = "<axis xyz=\"1e-12 0 0\"/>"; })), "c", "", {"joint 'j2'", "zero length"}},
-      {"zero velocity", chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"0\" effort=\"1\"/>"; })),
-       "c", "", {"joint 'j2'", "velocity limit must be a positive finite number, got 0"}},
-      {"negative velocity", chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"-2\" effort=\"1\"/>"; })),
-       "c", "", {"joint 'j2'", "velocity", "got -2"}},
-      {"missing lower/upper (empty range)", chain(with([](J2& j) { j.limit = "<limit velocity=\"1\" effort=\"1\"/>"; })),
-       "c", "", {"joint 'j2'", "lower limit equals upper limit", "fixed"}},
-      {"prismatic with an empty range", chain(with([](J2& j) { j.type = "prismatic"; j.limit = "<limit lower=\"0.5\" upper=\"0.5\" velocity=\"1\" effort=\"1\"/>"; })),
-       "c", "", {"joint 'j2'", "range is empty"}},
-      {"continuous without a limit", chain(with([](J2& j) { j.type = "continuous"; j.limit = ""; })),
-       "c", "", {"joint 'j2'", "no <limit>", "velocity"}},
-      {"floating joint on the chain", chain(with([](J2& j) { j.type = "floating"; })), "c", "",
+      {"lower above upper",
+       chain(with([](J2& j) { j.limit = "<limit lower=\"0.2\" upper=\"0.1\" velocity=\"1\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"joint 'j2'", "lower limit 0.2 is above upper limit 0.1"}},
+      {"zero axis",
+       chain(with([](J2& j) { j.axis = "<axis xyz=\"0 0 0\"/>"; })),
+       "c",
+       "",
+       {"joint 'j2'", "axis", "zero length"}},
+      {"tiny axis",
+       chain(with([](J2& j) { j.axis = "<axis xyz=\"1e-12 0 0\"/>"; })),
+       "c",
+       "",
+       {"joint 'j2'", "zero length"}},
+      {"zero velocity",
+       chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"0\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"joint 'j2'", "velocity limit must be a positive finite number, got 0"}},
+      {"negative velocity",
+       chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"-2\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"joint 'j2'", "velocity", "got -2"}},
+      {"missing lower/upper (empty range)",
+       chain(with([](J2& j) { j.limit = "<limit velocity=\"1\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"joint 'j2'", "lower limit equals upper limit", "fixed"}},
+      {"prismatic with an empty range",
+       chain(with([](J2& j) {
+         j.type = "prismatic";
+         j.limit = "<limit lower=\"0.5\" upper=\"0.5\" velocity=\"1\" effort=\"1\"/>";
+       })),
+       "c",
+       "",
+       {"joint 'j2'", "range is empty"}},
+      {"continuous without a limit",
+       chain(with([](J2& j) {
+         j.type = "continuous";
+         j.limit = "";
+       })),
+       "c",
+       "",
+       {"joint 'j2'", "no <limit>", "velocity"}},
+      {"floating joint on the chain",
+       chain(with([](J2& j) { j.type = "floating"; })),
+       "c",
+       "",
        {"joint 'j2'", "floating", "not supported on the chain"}},
-      {"planar joint on the chain", chain(with([](J2& j) { j.type = "planar"; })), "c", "",
+      {"planar joint on the chain",
+       chain(with([](J2& j) { j.type = "planar"; })),
+       "c",
+       "",
        {"joint 'j2'", "planar", "not supported"}},
-      {"mimic joint on the chain", chain(with([](J2& j) { j.extra = "<mimic joint=\"j1\" multiplier=\"2\"/>"; })), "c", "",
+      {"mimic joint on the chain",
+       chain(with([](J2& j) { j.extra = "<mimic joint=\"j1\" multiplier=\"2\"/>"; })),
+       "c",
+       "",
        {"joint 'j2'", "mimics joint 'j1'", "not supported"}},
       // --- what urdfdom rejects: its reason, naming the joint, is in the message ---
-      {"NaN in the origin xyz", chain(with([](J2& j) { j.xyz = "nan 0 0"; })), "c", "", {"not a valid URDF", "nan", "j2"}},
+      {"NaN in the origin xyz",
+       chain(with([](J2& j) { j.xyz = "nan 0 0"; })),
+       "c",
+       "",
+       {"not a valid URDF", "nan", "j2"}},
       {"infinite rpy", chain(with([](J2& j) { j.rpy = "0 inf 0"; })), "c", "", {"not a valid URDF", "inf", "j2"}},
-      {"overflowing xyz", chain(with([](J2& j) { j.xyz = "1e400 0 0"; })), "c", "", {"not a valid URDF", "1e400", "j2"}},
+      {"overflowing xyz",
+       chain(with([](J2& j) { j.xyz = "1e400 0 0"; })),
+       "c",
+       "",
+       {"not a valid URDF", "1e400", "j2"}},
       {"NaN axis", chain(with([](J2& j) { j.axis = "<axis xyz=\"0 nan 1\"/>"; })), "c", "", {"axis", "j2"}},
       {"axis with two numbers", chain(with([](J2& j) { j.axis = "<axis xyz=\"0 1\"/>"; })), "c", "", {"axis", "j2"}},
-      {"NaN limit", chain(with([](J2& j) { j.limit = "<limit lower=\"nan\" upper=\"1\" velocity=\"1\" effort=\"1\"/>"; })),
-       "c", "", {"lower", "nan", "j2"}},
-      {"infinite velocity", chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"inf\" effort=\"1\"/>"; })),
-       "c", "", {"velocity", "inf", "j2"}},
-      {"velocity not a number", chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"fast\" effort=\"1\"/>"; })),
-       "c", "", {"velocity", "fast", "j2"}},
-      {"no velocity attribute", chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" effort=\"1\"/>"; })),
-       "c", "", {"no velocity", "j2"}},
+      {"NaN limit",
+       chain(with([](J2& j) { j.limit = "<limit lower=\"nan\" upper=\"1\" velocity=\"1\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"lower", "nan", "j2"}},
+      {"infinite velocity",
+       chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"inf\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"velocity", "inf", "j2"}},
+      {"velocity not a number",
+       chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" velocity=\"fast\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"velocity", "fast", "j2"}},
+      {"no velocity attribute",
+       chain(with([](J2& j) { j.limit = "<limit lower=\"-1\" upper=\"1\" effort=\"1\"/>"; })),
+       "c",
+       "",
+       {"no velocity", "j2"}},
       {"revolute without limits", chain(with([](J2& j) { j.limit = ""; })), "c", "", {"does not specify limits", "j2"}},
       {"decimal comma", chain(with([](J2& j) { j.xyz = "0,1 0 0"; })), "c", "", {"0,1", "j2"}},
       {"unknown joint type", chain(with([](J2& j) { j.type = "spherical"; })), "c", "", {"spherical", "j2"}},
-      {"duplicate joint name", [] { std::string x = chain(J2{}); x.replace(x.find("name=\"j2\""), 9, "name=\"j1\""); return x; }(),
-       "c", "", {"joint 'j1' is not unique"}},
+      {"duplicate joint name",
+       [] {
+         std::string x = chain(J2{});
+         x.replace(x.find("name=\"j2\""), 9, "name=\"j1\"");
+         return x;
+       }(),
+       "c",
+       "",
+       {"joint 'j1' is not unique"}},
       {"duplicate link name", chain(J2{}, "<link name=\"b\"/>"), "c", "", {"link 'b' is not unique"}},
-      {"child link missing", [] { std::string x = chain(J2{}); x.replace(x.find("<child link=\"c\"/>"), 17, "<child link=\"zz\"/>"); return x; }(),
-       "c", "", {"zz", "j2"}},
+      {"child link missing",
+       [] {
+         std::string x = chain(J2{});
+         x.replace(x.find("<child link=\"c\"/>"), 17, "<child link=\"zz\"/>");
+         return x;
+       }(),
+       "c",
+       "",
+       {"zz", "j2"}},
       {"two roots", chain(J2{}, "<link name=\"stray\"/>"), "c", "", {"root", "stray"}},
       {"not XML", "this is not < a URDF", "c", "", {"not a valid URDF"}},
       {"no robot element", "<foo/>", "c", "", {"robot"}},
       {"empty text", "  \n", "c", "", {"empty"}},
       // --- graphs that are not trees (urdfdom accepts these; a walk of them never ends) ---
-      {"self-loop joint", chain(J2{}, "", kLoop), "", "", {"not a tree", "joint 'loop'", "link 'c' as both its parent and its child"}},
+      {"self-loop joint",
+       chain(J2{}, "", kLoop),
+       "",
+       "",
+       {"not a tree", "joint 'loop'", "link 'c' as both its parent and its child"}},
       {"self-loop joint, tip and base given", chain(J2{}, "", kLoop), "c", "a", {"not a tree", "joint 'loop'"}},
       {"two-link cycle (a link with two parents)",
-       chain(J2{}, "", "<joint name=\"back\" type=\"fixed\"><parent link=\"c\"/><child link=\"b\"/></joint>"), "", "",
+       chain(J2{}, "", "<joint name=\"back\" type=\"fixed\"><parent link=\"c\"/><child link=\"b\"/></joint>"),
+       "",
+       "",
        {"not a tree", "link 'b' is the child of two joints, 'back' and 'j1'"}},
       {"second parent from the side",
        chain(J2{}, "<link name=\"d\"/>",
              "<joint name=\"jd\" type=\"fixed\"><parent link=\"a\"/><child link=\"d\"/></joint>"
              "<joint name=\"side\" type=\"fixed\"><parent link=\"d\"/><child link=\"c\"/></joint>"),
-       "c", "", {"not a tree", "link 'c' is the child of two joints, 'j2' and 'side'"}},
+       "c",
+       "",
+       {"not a tree", "link 'c' is the child of two joints, 'j2' and 'side'"}},
       {"a cycle the root does not reach, a link hanging below it",
        chain(J2{}, "<link name=\"w\"/><link name=\"x\"/><link name=\"y\"/>",
              "<joint name=\"jx\" type=\"fixed\"><parent link=\"x\"/><child link=\"y\"/></joint>"
              "<joint name=\"jy\" type=\"fixed\"><parent link=\"y\"/><child link=\"x\"/></joint>"
              "<joint name=\"jw\" type=\"fixed\"><parent link=\"x\"/><child link=\"w\"/></joint>"),
-       "c", "", {"not a tree", "joints jy, jx form a cycle through link 'x'", "root link 'a' does not reach"}},
+       "c",
+       "",
+       {"not a tree", "joints jy, jx form a cycle through link 'x'", "root link 'a' does not reach"}},
       {"every link has a parent (no root)",
-       chain(J2{}, "", "<joint name=\"back\" type=\"fixed\"><parent link=\"c\"/><child link=\"a\"/></joint>"), "c", "",
+       chain(J2{}, "", "<joint name=\"back\" type=\"fixed\"><parent link=\"c\"/><child link=\"a\"/></joint>"),
+       "c",
+       "",
        {"not a valid URDF", "root"}},
       // --- the chain asked for ---
       {"tip does not exist", chain(J2{}), "nowhere", "", {"tip link 'nowhere' does not exist", "a, b, c"}},
       {"base does not exist", chain(J2{}), "c", "nowhere", {"base link 'nowhere' does not exist"}},
-      {"tip not downstream of the base", chain(J2{}), "b", "c", {"tip link 'b' is not downstream of base link 'c'", "a -> b"}},
+      {"tip not downstream of the base",
+       chain(J2{}),
+       "b",
+       "c",
+       {"tip link 'b' is not downstream of base link 'c'", "a -> b"}},
       {"tip = base", chain(J2{}), "b", "b", {"same link 'b'"}},
       {"no tip and several leaves",
-       chain(J2{}, "<link name=\"d\"/>", "<joint name=\"j3\" type=\"fixed\"><parent link=\"a\"/><child link=\"d\"/></joint>"),
-       "", "", {"several leaves", "c, d"}},
+       chain(J2{}, "<link name=\"d\"/>",
+             "<joint name=\"j3\" type=\"fixed\"><parent link=\"a\"/><child link=\"d\"/></joint>"),
+       "",
+       "",
+       {"several leaves", "c, d"}},
       {"no tip and the base is a leaf", chain(J2{}), "", "c", {"no links below"}},
       // --- off the chain, anything goes; on it, not ---
       {"a chain made of one floating joint",
-       chain(with([](J2& j) { j.type = "floating"; })), "c", "b", {"joint 'j2'", "floating"}},
+       chain(with([](J2& j) { j.type = "floating"; })),
+       "c",
+       "b",
+       {"joint 'j2'", "floating"}},
   };
 }
 
@@ -159,7 +259,12 @@ TEST_CASE("valid neighbours of the invalid cases load") {
   CHECK(load_urdf_string(chain(J2{}), "c").dof() == 2);
   CHECK(load_urdf_string(chain(J2{}), "").tip_link() == "c");  // unique leaf
   CHECK(load_urdf_string(chain(with([](J2& j) { j.type = "floating"; })), "b").dof() == 1);
-  CHECK(load_urdf_string(chain(with([](J2& j) { j.type = "continuous"; j.limit = "<limit velocity=\"3\" effort=\"1\"/>"; })), "c").dof() == 2);
+  CHECK(load_urdf_string(chain(with([](J2& j) {
+                           j.type = "continuous";
+                           j.limit = "<limit velocity=\"3\" effort=\"1\"/>";
+                         })),
+                         "c")
+            .dof() == 2);
   // A mimic joint is fine as long as it is off the chain.
   CHECK(load_urdf_string(chain(with([](J2& j) { j.extra = "<mimic joint=\"j1\"/>"; })), "b").dof() == 1);
   // A non-unit axis is normalized.

@@ -31,8 +31,10 @@ double worst_jacobian_error(const RobotModel& model, int n, std::uint64_t seed, 
     const double err = (jac - fd).cwiseAbs().maxCoeff();
     if (err > worst) worst = err;
     if (err > 1e-7) {
-      INFO("q = " << q.transpose() << ", link " << model.links()[static_cast<std::size_t>(link)]
-                  << ", point " << point.transpose() << "\nanalytic\n" << jac << "\nfd\n" << fd);
+      INFO("q = " << q.transpose() << ", link " << model.links()[static_cast<std::size_t>(link)] << ", point "
+                  << point.transpose() << "\nanalytic\n"
+                  << jac << "\nfd\n"
+                  << fd);
       REQUIRE(err <= 1e-7);
     }
   }

@@ -114,8 +114,7 @@ GenModel generate(std::mt19937_64& rng) {
   std::string tail = cur;
   for (int i = 0; i < below; ++i) tail = new_joint(tail, pick(any, 6)).child;
   const int branches = static_cast<int>(rng() % 4);  // links hanging off the chain
-  for (int i = 0; i < branches; ++i)
-    new_joint(chain_links[rng() % chain_links.size()], pick(any, 6));
+  for (int i = 0; i < branches; ++i) new_joint(chain_links[rng() % chain_links.size()], pick(any, 6));
   g.tip = (below == 0 && branches == 0 && coin(rng)) ? "" : g.tip_name;
   return g;
 }
@@ -142,8 +141,8 @@ std::vector<Eigen::Matrix4d> reference_fk(const GenModel& g, const VecX& q) {
 TEST_CASE("random URDF chains: FK = independent 4x4 products, Jacobian = finite differences") {
   std::mt19937_64 rng(test::seed());
   const int models = test::count(300);
-  const std::string file = (std::filesystem::temp_directory_path() /
-                            ("vfix_kin_random_" + std::to_string(::getpid()) + ".urdf")).string();
+  const std::string file =
+      (std::filesystem::temp_directory_path() / ("vfix_kin_random_" + std::to_string(::getpid()) + ".urdf")).string();
   double worst_fk = 0.0, worst_jac = 0.0;
   for (int m = 0; m < models; ++m) {
     const GenModel g = generate(rng);

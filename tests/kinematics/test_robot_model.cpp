@@ -72,22 +72,38 @@ TEST_CASE("RobotModel from code: invalid chains are rejected with the culprit na
   s_inf = inf;
   const Case cases[] = {
       {"empty chain", [](std::vector<Joint>& c) { c.clear(); }, {"no joints"}},
-      {"broken chain", [](std::vector<Joint>& c) { c[1].parent_link = "elsewhere"; }, {"joint 'j2'", "'elsewhere'", "'l1'"}},
-      {"repeated link", [](std::vector<Joint>& c) { c[1].child_link = "base"; }, {"joint 'j2'", "'base' appears twice"}},
+      {"broken chain",
+       [](std::vector<Joint>& c) { c[1].parent_link = "elsewhere"; },
+       {"joint 'j2'", "'elsewhere'", "'l1'"}},
+      {"repeated link",
+       [](std::vector<Joint>& c) { c[1].child_link = "base"; },
+       {"joint 'j2'", "'base' appears twice"}},
       {"duplicate joint name", [](std::vector<Joint>& c) { c[1].name = "j1"; }, {"joint 'j1'", "duplicate"}},
       {"empty joint name", [](std::vector<Joint>& c) { c[1].name = ""; }, {"empty name"}},
       {"empty link name", [](std::vector<Joint>& c) { c[1].child_link = ""; }, {"joint 'j2'", "empty link name"}},
       {"zero axis", [](std::vector<Joint>& c) { c[1].axis = Vec3::Zero(); }, {"joint 'j2'", "unit vector"}},
       {"NaN axis", [](std::vector<Joint>& c) { c[1].axis = Vec3(s_nan, 0, 1); }, {"joint 'j2'", "axis is not finite"}},
-      {"lower above upper", [](std::vector<Joint>& c) { c[1].lower = 0.2; c[1].upper = 0.1; },
+      {"lower above upper",
+       [](std::vector<Joint>& c) {
+         c[1].lower = 0.2;
+         c[1].upper = 0.1;
+       },
        {"joint 'j2'", "lower limit 0.2 is above upper limit 0.1"}},
       {"NaN limit", [](std::vector<Joint>& c) { c[0].lower = s_nan; }, {"joint 'j1'", "NaN"}},
-      {"infinite limit on a revolute joint", [](std::vector<Joint>& c) { c[0].upper = s_inf; }, {"joint 'j1'", "finite"}},
+      {"infinite limit on a revolute joint",
+       [](std::vector<Joint>& c) { c[0].upper = s_inf; },
+       {"joint 'j1'", "finite"}},
       {"zero velocity", [](std::vector<Joint>& c) { c[0].velocity = 0; }, {"joint 'j1'", "velocity limit"}},
       {"infinite velocity", [](std::vector<Joint>& c) { c[0].velocity = s_inf; }, {"joint 'j1'", "velocity limit"}},
-      {"NaN origin", [](std::vector<Joint>& c) { c[1].origin.translation().x() = s_nan; }, {"joint 'j2'", "origin is not finite"}},
-      {"non-rigid origin", [](std::vector<Joint>& c) { c[1].origin.linear() *= 2.0; }, {"joint 'j2'", "not a proper rotation"}},
-      {"reflection", [](std::vector<Joint>& c) { c[1].origin.linear()(2, 2) = -1.0; }, {"joint 'j2'", "not a proper rotation"}},
+      {"NaN origin",
+       [](std::vector<Joint>& c) { c[1].origin.translation().x() = s_nan; },
+       {"joint 'j2'", "origin is not finite"}},
+      {"non-rigid origin",
+       [](std::vector<Joint>& c) { c[1].origin.linear() *= 2.0; },
+       {"joint 'j2'", "not a proper rotation"}},
+      {"reflection",
+       [](std::vector<Joint>& c) { c[1].origin.linear()(2, 2) = -1.0; },
+       {"joint 'j2'", "not a proper rotation"}},
   };
   for (const Case& c : cases) {
     std::vector<Joint> chain = two();

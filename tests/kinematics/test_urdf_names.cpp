@@ -14,11 +14,17 @@ namespace {
 
 /// a -j1-> b -j2-> c with the given names (XML attribute text, so entities work).
 std::string named(const std::string& link_b, const std::string& joint_2) {
-  return "<robot name=\"r\"><link name=\"a\"/><link name=\"" + link_b + "\"/><link name=\"c\"/>"
-         "<joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"" + link_b + "\"/>"
+  return "<robot name=\"r\"><link name=\"a\"/><link name=\"" + link_b +
+         "\"/><link name=\"c\"/>"
+         "<joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"" +
+         link_b +
+         "\"/>"
          "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint>"
-         "<joint name=\"" + joint_2 + "\" type=\"revolute\"><parent link=\"" + link_b + "\"/><child link=\"c\"/>"
-         "<origin xyz=\"0 0 0.1\"/><axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint></robot>";
+         "<joint name=\"" +
+         joint_2 + "\" type=\"revolute\"><parent link=\"" + link_b +
+         "\"/><child link=\"c\"/>"
+         "<origin xyz=\"0 0 0.1\"/><axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" "
+         "effort=\"1\"/></joint></robot>";
 }
 
 std::string long_name() {
@@ -67,10 +73,10 @@ TEST_CASE("names no output can carry are refused at load, named and escaped") {
 
 TEST_CASE("hostile but legal names reach the RobotModel intact") {
   const RobotModel m = load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/tests/data/urdf/hostile_names.urdf", "");
-  const std::vector<std::string> joints = {"sh oulder", "el,bow", "wr\"ist", "gelenk_\xC3\xA4",
-                                           "elbow</script><img src=x onerror=alert(1)>", long_name()};
-  const std::vector<std::string> links = {"base_link", "link 1, upper", "link \"2\"", "unterarm_\xC3\xB6",
-                                          "<b>hand</b>", "flansch & co", "tip"};
+  const std::vector<std::string> joints = {
+      "sh oulder", "el,bow", "wr\"ist", "gelenk_\xC3\xA4", "elbow</script><img src=x onerror=alert(1)>", long_name()};
+  const std::vector<std::string> links = {"base_link",   "link 1, upper", "link \"2\"", "unterarm_\xC3\xB6",
+                                          "<b>hand</b>", "flansch & co",  "tip"};
   REQUIRE(m.dof() == 6);
   CHECK(long_name().size() == 200);
   for (int k = 0; k < m.dof(); ++k) CHECK(m.joint(k).name == joints[static_cast<std::size_t>(k)]);
@@ -83,11 +89,11 @@ TEST_CASE("hostile but legal names reach the RobotModel intact") {
 
 TEST_CASE("name_problem and escape_for_message") {
   CHECK(name_problem("el,bow").empty());
-  CHECK(name_problem("\xF0\x9F\xA4\x96").empty());  // U+1F916, four bytes
+  CHECK(name_problem("\xF0\x9F\xA4\x96").empty());                  // U+1F916, four bytes
   CHECK(name_problem("\xF4\x90\x80\x80") == "is not valid UTF-8");  // above U+10FFFF
-  CHECK(name_problem("\xE0\x80\xAF") == "is not valid UTF-8");  // overlong, three bytes
+  CHECK(name_problem("\xE0\x80\xAF") == "is not valid UTF-8");      // overlong, three bytes
   CHECK(name_problem(std::string("a\0b", 3)) == "holds a control character");
-  CHECK(name_problem("\xC2\xA0").empty());  // no-break space: printable
+  CHECK(name_problem("\xC2\xA0").empty());               // no-break space: printable
   CHECK(name_problem("b\xC3") == "is not valid UTF-8");  // truncated at the end
   CHECK(escape_for_message("a\tb\nc\rd\x01\x7f\xC2\x80\xFF\\n") == "a\\tb\\nc\\rd\\x01\\x7f\\xc2\\x80\\xff\\n");
   CHECK(escape_for_message("gelenk_\xC3\xA4") == "gelenk_\xC3\xA4");

@@ -25,7 +25,9 @@ inline double uniform(std::mt19937_64& rng, double lo, double hi) {
 inline Vec3 random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, 1.0);
   Vec3 v;
-  do { v = Vec3(g(rng), g(rng), g(rng)); } while (v.norm() < 1e-6);
+  do {
+    v = Vec3(g(rng), g(rng), g(rng));
+  } while (v.norm() < 1e-6);
   return v.normalized();
 }
 
@@ -123,23 +125,44 @@ inline ToolState state_at(const RobotModel& m, const VecX& q) {
   return probe.at(q);
 }
 
-enum class Prim { dot, direction, line, spin, plane_below, plane_on, sphere_inside, sphere_surface, rcm_cone, port_rcm };
-inline constexpr Prim kAllPrims[] = {Prim::dot,       Prim::direction,     Prim::line,           Prim::spin,
-                                     Prim::plane_below, Prim::plane_on,    Prim::sphere_inside,  Prim::sphere_surface,
-                                     Prim::rcm_cone,  Prim::port_rcm};
+enum class Prim {
+  dot,
+  direction,
+  line,
+  spin,
+  plane_below,
+  plane_on,
+  sphere_inside,
+  sphere_surface,
+  rcm_cone,
+  port_rcm
+};
+inline constexpr Prim kAllPrims[] = {Prim::dot,         Prim::direction, Prim::line,          Prim::spin,
+                                     Prim::plane_below, Prim::plane_on,  Prim::sphere_inside, Prim::sphere_surface,
+                                     Prim::rcm_cone,    Prim::port_rcm};
 
 inline const char* name(Prim p) {
   switch (p) {
-    case Prim::dot: return "dot";
-    case Prim::direction: return "direction";
-    case Prim::line: return "line";
-    case Prim::spin: return "spin";
-    case Prim::plane_below: return "plane_below";
-    case Prim::plane_on: return "plane_on";
-    case Prim::sphere_inside: return "sphere_inside";
-    case Prim::sphere_surface: return "sphere_surface";
-    case Prim::rcm_cone: return "rcm_cone";
-    case Prim::port_rcm: return "port_rcm";
+    case Prim::dot:
+      return "dot";
+    case Prim::direction:
+      return "direction";
+    case Prim::line:
+      return "line";
+    case Prim::spin:
+      return "spin";
+    case Prim::plane_below:
+      return "plane_below";
+    case Prim::plane_on:
+      return "plane_on";
+    case Prim::sphere_inside:
+      return "sphere_inside";
+    case Prim::sphere_surface:
+      return "sphere_surface";
+    case Prim::rcm_cone:
+      return "rcm_cone";
+    case Prim::port_rcm:
+      return "port_rcm";
   }
   return "?";
 }
@@ -147,12 +170,12 @@ inline const char* name(Prim p) {
 /// Geometry of a fixture, in a base frame (so that it can be moved to another one).
 struct Geometry {
   Prim prim = Prim::dot;
-  Vec3 point = Vec3::Zero();   // dot point, line point, plane point, sphere centre, apex, port
-  Vec3 dir = Vec3::UnitZ();    // direction, line direction, spin line, plane normal, cone axis
-  double eps = 1e-4;           // ε [m or rad]
-  double radius = 0.0;         // sphere R
-  double half_angle = 0.0;     // cone γ
-  double angle_eps = 0.0;      // cone δ
+  Vec3 point = Vec3::Zero();  // dot point, line point, plane point, sphere centre, apex, port
+  Vec3 dir = Vec3::UnitZ();   // direction, line direction, spin line, plane normal, cone axis
+  double eps = 1e-4;          // ε [m or rad]
+  double radius = 0.0;        // sphere R
+  double half_angle = 0.0;    // cone γ
+  double angle_eps = 0.0;     // cone δ
 
   /// The same geometry seen from a frame in which the old base is at `T`.
   Geometry moved(const Pose& T) const {
@@ -230,19 +253,33 @@ inline Geometry satisfied_geometry(std::mt19937_64& rng, Prim p, const ToolState
 inline std::unique_ptr<Fixture> make_fixture(const Geometry& g, FixtureOptions o = {}) {
   if (o.label.empty()) o.label = name(g.prim);
   switch (g.prim) {
-    case Prim::dot: return std::make_unique<DotFixture>(g.point, g.eps, o);
-    case Prim::direction: return std::make_unique<DirectionFixture>(g.dir, g.eps, o);
-    case Prim::line: return std::make_unique<LineFixture>(g.point, g.dir, g.eps, o);
-    case Prim::spin: return std::make_unique<SpinFixture>(g.dir, g.eps, o);
-    case Prim::plane_below: return std::make_unique<PlaneFixture>(g.point, g.dir, PlaneSide::below, g.eps, o);
-    case Prim::plane_on: return std::make_unique<PlaneFixture>(g.point, g.dir, PlaneSide::on, g.eps, o);
+    case Prim::dot:
+      return std::make_unique<DotFixture>(g.point, g.eps, o);
+    case Prim::direction:
+      return std::make_unique<DirectionFixture>(g.dir, g.eps, o);
+    case Prim::line:
+      return std::make_unique<LineFixture>(g.point, g.dir, g.eps, o);
+    case Prim::spin:
+      return std::make_unique<SpinFixture>(g.dir, g.eps, o);
+    case Prim::plane_below:
+      return std::make_unique<PlaneFixture>(g.point, g.dir, PlaneSide::below, g.eps, o);
+    case Prim::plane_on:
+      return std::make_unique<PlaneFixture>(g.point, g.dir, PlaneSide::on, g.eps, o);
     case Prim::sphere_inside:
-      return std::make_unique<SphereFixture>(g.point, g.radius, SphereMode::inside, 0.0, g.eps, o);
+      return std::make_unique<SphereFixture>(SphereSettings{.center = g.point, .radius = g.radius, .epsilon = g.eps},
+                                             o);
     case Prim::sphere_surface:
-      return std::make_unique<SphereFixture>(g.point, g.radius, SphereMode::surface, 0.0, g.eps, o);
+      return std::make_unique<SphereFixture>(
+          SphereSettings{.center = g.point, .radius = g.radius, .mode = SphereMode::surface, .epsilon = g.eps}, o);
     case Prim::rcm_cone:
-      return std::make_unique<RcmConeFixture>(g.point, g.dir, g.half_angle, g.eps, g.angle_eps, o);
-    case Prim::port_rcm: return std::make_unique<PortRcmFixture>(g.point, g.eps, o);
+      return std::make_unique<RcmConeFixture>(RcmConeSettings{.apex = g.point,
+                                                              .axis = g.dir,
+                                                              .half_angle = g.half_angle,
+                                                              .epsilon = g.eps,
+                                                              .angle_epsilon = g.angle_eps},
+                                              o);
+    case Prim::port_rcm:
+      return std::make_unique<PortRcmFixture>(g.point, g.eps, o);
   }
   return nullptr;
 }
@@ -261,19 +298,32 @@ inline double allowance(const Geometry& g, const Fixture& f, SolveMode mode, con
   };
   double form = 0.0;
   switch (g.prim) {
-    case Prim::dot: form = poly(g.eps, static_cast<const DotFixture&>(f).facets()); break;
-    case Prim::direction: form = poly(g.eps, static_cast<const DirectionFixture&>(f).facets()); break;
-    case Prim::line: form = poly(g.eps, static_cast<const LineFixture&>(f).facets()); break;
-    case Prim::port_rcm: form = poly(g.eps, static_cast<const PortRcmFixture&>(f).facets()); break;
-    case Prim::sphere_inside: form = poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets()); break;
+    case Prim::dot:
+      form = poly(g.eps, static_cast<const DotFixture&>(f).facets());
+      break;
+    case Prim::direction:
+      form = poly(g.eps, static_cast<const DirectionFixture&>(f).facets());
+      break;
+    case Prim::line:
+      form = poly(g.eps, static_cast<const LineFixture&>(f).facets());
+      break;
+    case Prim::port_rcm:
+      form = poly(g.eps, static_cast<const PortRcmFixture&>(f).facets());
+      break;
+    case Prim::sphere_inside:
+      form = poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets());
+      break;
     case Prim::sphere_surface:  // linear form in linear mode: the tangent band (shell_band), exact to 2nd order
       if (!(mode == SolveMode::linear && c.shell_band && f.options().form == FixtureForm::linear))
         form = poly(g.radius + g.eps, static_cast<const SphereFixture&>(f).facets());
       break;
-    case Prim::rcm_cone: form = poly(g.eps, static_cast<const RcmConeFixture&>(f).facets()); break;
+    case Prim::rcm_cone:
+      form = poly(g.eps, static_cast<const RcmConeFixture&>(f).facets());
+      break;
     case Prim::spin:
     case Prim::plane_below:
-    case Prim::plane_on: break;
+    case Prim::plane_on:
+      break;
   }
   return acceptance_threshold(form + solver_slack(mode), c);
 }
@@ -292,9 +342,12 @@ inline std::vector<std::unique_ptr<Fixture>> list(std::unique_ptr<Fixture> a, st
 
 inline const char* mode_name(SolveMode m) {
   switch (m) {
-    case SolveMode::linear: return "linear";
-    case SolveMode::nonlinear: return "nonlinear";
-    case SolveMode::exact: return "exact";
+    case SolveMode::linear:
+      return "linear";
+    case SolveMode::nonlinear:
+      return "nonlinear";
+    case SolveMode::exact:
+      return "exact";
   }
   return "?";
 }

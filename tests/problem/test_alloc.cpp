@@ -32,10 +32,11 @@ std::vector<Scenario> scenarios(SolveMode mode, std::mt19937_64& rng) {
   const ToolState s = state_at(retinal, q_nom);
   CycleConfig cfg;
   cfg.mode = mode;
-  {  // the issue-6 stack: port RCM + eye sphere + a stand-off plane, soft direction
+  {  // the benchmark stack: port RCM + eye sphere + a stand-off plane, soft direction
     Scenario sc{"port+sphere+plane", retinal, {}, cfg, q_nom, 2e-5, 2e-4};
     sc.fixtures.push_back(std::make_unique<PortRcmFixture>(s.tip - 0.01 * s.axis, 1e-5));
-    sc.fixtures.push_back(std::make_unique<SphereFixture>(s.tip + 0.004 * s.axis, 0.012, SphereMode::inside, 0.001, 1e-5));
+    sc.fixtures.push_back(std::make_unique<SphereFixture>(
+        SphereSettings{.center = s.tip + 0.004 * s.axis, .radius = 0.012, .offset = 0.001, .epsilon = 1e-5}));
     sc.fixtures.push_back(std::make_unique<PlaneFixture>(s.tip + 0.002 * s.axis, s.axis, PlaneSide::below, 1e-5));
     FixtureOptions soft;
     soft.role = FixtureRole::soft;
@@ -111,8 +112,10 @@ TEST_CASE("the cycle does not allocate after setup (linear and exact mode)", "[p
       CHECK(allocations == 0);
       CHECK(status_count[static_cast<int>(CycleStatus::invalid_input)] > 0);
       CHECK(status_count[static_cast<int>(CycleStatus::solver_failure)] == 0);
-      if (std::string(sc.name) == "conflict") CHECK(status_count[static_cast<int>(CycleStatus::infeasible)] > 0);
-      else CHECK(status_count[static_cast<int>(CycleStatus::ok)] > cycles / 2);
+      if (std::string(sc.name) == "conflict")
+        CHECK(status_count[static_cast<int>(CycleStatus::infeasible)] > 0);
+      else
+        CHECK(status_count[static_cast<int>(CycleStatus::ok)] > cycles / 2);
       if (std::string(sc.name) == "panda") CHECK(corrections > 0);
     }
   }

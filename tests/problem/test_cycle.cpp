@@ -105,8 +105,8 @@ TEST_CASE("without fixtures the step is the damped least-squares solution of Eq.
     REQUIRE(r.status == CycleStatus::ok);
     // Closed form: (2 JvᵀJv + 2c JωᵀJω + λ²I) Δq = 2 Jvᵀ dx + 2c Jωᵀ dr
     const MatX Jv = s.jacobian.topRows<3>(), Jw = s.jacobian.bottomRows<3>();
-    const MatX H = 2 * Jv.transpose() * Jv + 2 * cfg.orientation_weight * Jw.transpose() * Jw +
-                   cfg.damping * MatX::Identity(6, 6);
+    const MatX H =
+        2 * Jv.transpose() * Jv + 2 * cfg.orientation_weight * Jw.transpose() * Jw + cfg.damping * MatX::Identity(6, 6);
     const VecX rhs = 2 * Jv.transpose() * in.linear + 2 * cfg.orientation_weight * Jw.transpose() * in.angular;
     const VecX expected = H.ldlt().solve(rhs);
     bool inside = true;
@@ -174,10 +174,11 @@ TEST_CASE("an absurd finite input moves at full rate in its direction instead of
       REQUIRE(r.dq.allFinite());
       // Moves, and toward the input: the tip's displacement has a positive component along u.
       CHECK((r.after.tip - r.before.tip).dot(u) > 0.0);
-      for (int k = 0; k < robot.dof(); ++k)
-        CHECK(std::abs(r.dq[k]) <= robot.velocity_limits()[k] * cfg.dt);
-      if (size == 1e3) reference = r.dq;  // already far beyond the reach (~10 µm per cycle)
-      else if (size != big) CHECK((r.dq - reference).norm() <= 1e-9 * reference.norm());
+      for (int k = 0; k < robot.dof(); ++k) CHECK(std::abs(r.dq[k]) <= robot.velocity_limits()[k] * cfg.dt);
+      if (size == 1e3)
+        reference = r.dq;  // already far beyond the reach (~10 µm per cycle)
+      else if (size != big)
+        CHECK((r.dq - reference).norm() <= 1e-9 * reference.norm());
     }
   }
 }
@@ -232,8 +233,12 @@ TEST_CASE("a step that fails verification is halved until it passes, instead of 
   auto solver_with = [&](int halvings) {
     CycleConfig c = cfg;
     c.verify_halvings = halvings;
-    return CycleSolver(robot, list(std::make_unique<RcmConeFixture>(apex, Vec3(0.811254, 0.0478074, -0.582737),
-                                                                    0.922184, 1.06896e-05, 0.192378)), c);
+    const RcmConeSettings cone{.apex = apex,
+                               .axis = Vec3(0.811254, 0.0478074, -0.582737),
+                               .half_angle = 0.922184,
+                               .epsilon = 1.06896e-05,
+                               .angle_epsilon = 0.192378};
+    return CycleSolver(robot, list(std::make_unique<RcmConeFixture>(cone)), c);
   };
   CycleSolver plain = solver_with(0), halving = solver_with(4);
   int held_plain = 0, held_halving = 0, halved = 0;
@@ -254,7 +259,8 @@ TEST_CASE("a step that fails verification is halved until it passes, instead of 
       CHECK(b.residuals[0] <= cfg.verify_tolerance + cfg.second_order_tolerance + 1e-5 * cfg.exact_tolerance);
     }
   }
-  INFO("verification holds: " << held_plain << " without halving, " << held_halving << " with; halved steps " << halved);
+  INFO("verification holds: " << held_plain << " without halving, " << held_halving << " with; halved steps "
+                              << halved);
   CHECK(held_plain > 0);  // the scenario does produce such steps
   CHECK(halved > 0);
   CHECK(held_halving < held_plain);
@@ -277,8 +283,10 @@ TEST_CASE("coarse facets do not trap the tool: pivoting with 4x4 and 8x8 facets 
   for (int facets : {4, 8, 12}) {
     FixtureOptions o;
     o.facets_n = o.facets_m = facets;
-    CycleSolver solver(robot, list(std::make_unique<PortRcmFixture>(port, 2.5e-5, o),
-                                   std::make_unique<SphereFixture>(eye, 0.012, SphereMode::inside, 0.001, 1e-5, o)),
+    CycleSolver solver(robot,
+                       list(std::make_unique<PortRcmFixture>(port, 2.5e-5, o),
+                            std::make_unique<SphereFixture>(
+                                SphereSettings{.center = eye, .radius = 0.012, .offset = 0.001, .epsilon = 1e-5}, o)),
                        CycleConfig{});
     VecX q = q0;
     Vec3 tip = s0.tip;
@@ -349,8 +357,10 @@ TEST_CASE("a violated fixture is brought back as fast as the limits allow, never
         // the step: the full increment limit (rec = 0) or the requested rate
         const double progress = prev - r.residuals[0];
         if (r.residuals[0] > 1e-10) {
-          if (rec > 0) REQUIRE(progress == Approx(rec).epsilon(1e-3));
-          else REQUIRE(progress == Approx(1e-5).epsilon(1e-3));
+          if (rec > 0)
+            REQUIRE(progress == Approx(rec).epsilon(1e-3));
+          else
+            REQUIRE(progress == Approx(1e-5).epsilon(1e-3));
         }
         q += r.dq;
         prev = r.residuals[0];
@@ -371,9 +381,12 @@ TEST_CASE("conflicting stacks hold still and name both fixtures", "[problem]") {
       a.label = "held";
       b.label = "other";
       fx.push_back(std::make_unique<DotFixture>(Vec3::Zero(), 1e-6, a));
-      if (kind == 0) fx.push_back(std::make_unique<PlaneFixture>(Vec3(0.003, 0, 0), Vec3::UnitX(), PlaneSide::on, 1e-6, b));
+      if (kind == 0)
+        fx.push_back(std::make_unique<PlaneFixture>(Vec3(0.003, 0, 0), Vec3::UnitX(), PlaneSide::on, 1e-6, b));
       if (kind == 1) fx.push_back(std::make_unique<DotFixture>(Vec3(0.003, 0.001, 0), 1e-6, b));
-      if (kind == 2) fx.push_back(std::make_unique<SphereFixture>(Vec3(0.02, 0, 0), 0.005, SphereMode::inside, 0.0, 1e-6, b));
+      if (kind == 2)
+        fx.push_back(std::make_unique<SphereFixture>(
+            SphereSettings{.center = Vec3(0.02, 0, 0), .radius = 0.005, .epsilon = 1e-6}, b));
       CycleConfig cfg;
       cfg.mode = mode;
       CycleSolver solver(robot, std::move(fx), cfg);
@@ -465,8 +478,8 @@ TEST_CASE("lazy facet generation gives the same step as the full polyhedral QP",
       const CycleResult& ra = a.step(q, in);
       const int rows_a = ra.rows;
       const CycleResult& rb = b.step(q, in);
-      INFO("case " << c << " cycle " << k << " " << to_string(ra.status) << " / " << to_string(rb.status)
-                   << " |dq| " << rb.dq.norm() << " rows " << rows_a << "/" << rb.rows);
+      INFO("case " << c << " cycle " << k << " " << to_string(ra.status) << " / " << to_string(rb.status) << " |dq| "
+                   << rb.dq.norm() << " rows " << rows_a << "/" << rb.rows);
       REQUIRE(ra.status == rb.status);
       // Same QP: the same step to round-off. A cycle in which some fixture is being brought
       // back (second-order overshoot of the last step) treats that block with cutting planes,
@@ -492,7 +505,7 @@ TEST_CASE("lazy facet generation gives the same step as the full polyhedral QP",
 TEST_CASE("exact mode agrees with the nonlinear (SLSQP) mode", "[problem][property]") {
   std::mt19937_64 rng(vfix::test::seed() + 30);
   const RobotModel robot = retinal_robot();
-  const Prim convex[] = {Prim::dot, Prim::direction, Prim::line, Prim::spin, Prim::plane_below,
+  const Prim convex[] = {Prim::dot,      Prim::direction,     Prim::line,     Prim::spin,    Prim::plane_below,
                          Prim::plane_on, Prim::sphere_inside, Prim::rcm_cone, Prim::port_rcm};
   double worst = 0.0;
   for (Prim prim : convex) {
@@ -550,8 +563,8 @@ TEST_CASE("a joint outside its limits comes back as fast as the hard fixtures al
     for (int k = 0; k < 200; ++k) {
       const CycleResult& r = solver.step(q, OperatorInput{});
       REQUIRE(r.status == CycleStatus::ok);
-      REQUIRE(r.dq[0] <= 0.0);                              // never further out
-      REQUIRE(r.residuals[0] <= 1e-6 * 0.04 + 1.1e-8);       // the dot is kept
+      REQUIRE(r.dq[0] <= 0.0);                          // never further out
+      REQUIRE(r.residuals[0] <= 1e-6 * 0.04 + 1.1e-8);  // the dot is kept
       q += r.dq;
     }
     CHECK(q[0] <= std::numbers::pi + 1e-12);  // back inside (0.05 rad at ≤ 1 mrad per cycle)

@@ -222,7 +222,10 @@ TEST_CASE("paper Fig. 15: sphere VF on the surface (eps6 = 0)", "[problem][paper
   for (SolveMode mode : kModes) {
     CycleConfig cfg;
     cfg.mode = mode;
-    CycleSolver solver(robot, list(std::make_unique<SphereFixture>(c, R, SphereMode::surface, 0.0, eps)), cfg);
+    CycleSolver solver(robot,
+                       list(std::make_unique<SphereFixture>(
+                           SphereSettings{.center = c, .radius = R, .mode = SphereMode::surface, .epsilon = eps})),
+                       cfg);
     const Run r = run(solver, q0, 1000, [&](const ToolState&) {
       OperatorInput in;
       in.linear = Vec3(5e-6, 0, 0);

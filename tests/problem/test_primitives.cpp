@@ -59,8 +59,9 @@ TEST_CASE("primitive battery: a satisfied hard fixture stays within its toleranc
           for (int k = 0; k < 6; ++k) {
             const OperatorInput in = random_push(rng, rc.lin, rc.ang);
             const CycleResult& r = solver.step(q, in);
-            INFO("cycle " << k << " status " << to_string(r.status) << " qp " << to_string(r.qp_status)
-                          << " residual " << r.residuals[0] << " allowed " << allow << " failed " << r.failed_fixture << " corrections " << r.corrections);
+            INFO("cycle " << k << " status " << to_string(r.status) << " qp " << to_string(r.qp_status) << " residual "
+                          << r.residuals[0] << " allowed " << allow << " failed " << r.failed_fixture << " corrections "
+                          << r.corrections);
             REQUIRE((r.status == CycleStatus::ok || r.status == CycleStatus::dead_band));
             REQUIRE(r.dq.allFinite());
             REQUIRE(r.residuals[0] <= allow);

@@ -8,7 +8,8 @@ import pytest
 import vfix
 from conftest import ROOT, tool
 
-BAD_URDFS = sorted((ROOT / "tests" / "data" / "urdf").glob("*.urdf"))
+# Every test URDF but the one whose hostile names are all legal (it must load).
+BAD_URDFS = sorted(p for p in (ROOT / "tests" / "data" / "urdf").glob("*.urdf") if p.stem != "hostile_names")
 
 
 @pytest.mark.parametrize("path", BAD_URDFS, ids=[p.stem for p in BAD_URDFS])

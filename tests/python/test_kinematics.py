@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import vfix
-from conftest import DATA, HERE, URDFS, count, random_q, tool
+from conftest import DATA, HERE, ROOT, URDFS, count, random_q, tool
 
 
 def cli_fk(urdf, tip, q, point):
@@ -108,3 +108,16 @@ def test_integer_and_float32_inputs_are_widened_exactly(retinal):
 
 def test_error_is_a_value_error():
     assert issubclass(vfix.Error, ValueError)
+
+
+def test_hostile_names_key_the_run_dictionaries():
+    """A scenario on a robot whose joint names hold a comma, quotes, markup, ä and 200 characters:
+    the trajectory's joint columns and the residual dictionary are keyed by the exact names."""
+    scenario = ROOT / "tests" / "viewer" / "data" / "hostile.yaml"
+    robot = vfix.load_urdf(str(scenario.parent / "hostile_names.urdf"), tip="tip")
+    run = vfix.run_scenario(str(scenario))
+    assert 'j1,"el"' in robot.joint_names
+    assert any("</script>" in name for name in robot.joint_names)
+    for name in robot.joint_names:
+        assert run.trajectory["q_" + name].shape == (run.summary["cycles"],)
+    assert "res_guide" in run.trajectory

@@ -1,4 +1,4 @@
-# Reliability layer (issue 7): the property runner executable and its engine, shared with the
+# Reliability layer: the property runner executable and its engine, shared with the
 # Catch2 binary vfix_tests_reliability (created by the layer loop in ../CMakeLists.txt from
 # reliability/*.cpp). Included from ../CMakeLists.txt after that loop.
 add_library(vfix_property STATIC property/property.cpp)

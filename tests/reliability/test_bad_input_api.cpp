@@ -1,4 +1,4 @@
-// Bad input at the API boundary (issue 7): arguments of the fixtures, CycleConfig/CycleSolver,
+// Bad input at the API boundary: arguments of the fixtures, CycleConfig/CycleSolver,
 // user-written fixtures that break the ConstraintBlock contract, the Controller and the
 // LoopbackDriver. Each case: std::invalid_argument with a message naming the culprit, no crash,
 // and no partial state left behind (the object keeps working as before the bad call).
@@ -50,8 +50,18 @@ std::vector<std::unique_ptr<Fixture>> none() { return {}; }
 /// A user-written fixture that breaks the contract in a chosen way.
 class RogueFixture final : public Fixture {
  public:
-  enum class Fault { none, blocks_17, blocks_negative, dim_0, dim_4, b_columns, halfspace_dim_2, facet_dim,
-                     nan_when_moved, nan_residual_when_moved };
+  enum class Fault {
+    none,
+    blocks_17,
+    blocks_negative,
+    dim_0,
+    dim_4,
+    b_columns,
+    halfspace_dim_2,
+    facet_dim,
+    nan_when_moved,
+    nan_residual_when_moved
+  };
   RogueFixture(Fault f, FixtureOptions o = {}) : Fixture(std::move(o)), fault_(f), circle_(make_circle_facets(8)) {}
   std::string_view type_name() const noexcept override { return "rogue"; }
   int block_count() const noexcept override {
@@ -68,15 +78,26 @@ class RogueFixture final : public Fixture {
     b.a = s.tip - target_;
     b.B = s.jacobian.topRows<3>();
     switch (fault_) {
-      case Fault::dim_0: b.dim = 0; break;
-      case Fault::dim_4: b.dim = 4; break;
-      case Fault::b_columns: break;  // see below (setup only: resizing B allocates)
-      case Fault::halfspace_dim_2: b.shape = BlockShape::halfspace; b.dim = 2; break;
-      case Fault::facet_dim: b.facets = &circle_; break;  // dim-2 facets on a dim-3 ball
+      case Fault::dim_0:
+        b.dim = 0;
+        break;
+      case Fault::dim_4:
+        b.dim = 4;
+        break;
+      case Fault::b_columns:
+        break;  // see below (setup only: resizing B allocates)
+      case Fault::halfspace_dim_2:
+        b.shape = BlockShape::halfspace;
+        b.dim = 2;
+        break;
+      case Fault::facet_dim:
+        b.facets = &circle_;
+        break;  // dim-2 facets on a dim-3 ball
       case Fault::nan_when_moved:
         if (moved(s)) b.a[1] = kNan;
         break;
-      default: break;
+      default:
+        break;
     }
   }
   double residual(const ToolState& s) const noexcept override {
@@ -128,23 +149,36 @@ TEST_CASE("bad input, fixtures: huge finite directions are rejected or normalize
   // A direction whose norm overflows (‖v‖ = inf) or underflows must not become zero.
   const Vec3 p = Vec3::Zero();
   for (const Vec3& huge : {Vec3(1e200, 1e200, 0.0), Vec3(1e-200, 0.0, 1e-200), Vec3(0.0, 4.9e-324, 0.0)}) {
-  INFO("direction " << huge.transpose());
-  auto unit_or_throws = [](const char* what, auto make, auto get) {
-    INFO(what);
-    try {
-      const auto f = make();
-      const Vec3 d = get(f);
-      CHECK(d.allFinite());
-      CHECK(std::abs(d.norm() - 1.0) < 1e-12);
-    } catch (const std::invalid_argument& e) {
-      CHECK_THAT(std::string(e.what()), Catch::Contains("direction") || Catch::Contains("normal") || Catch::Contains("axis"));
-    }
-  };
-  unit_or_throws("line", [&] { return LineFixture(p, huge, 1e-3); }, [](const LineFixture& f) { return f.direction(); });
-  unit_or_throws("direction", [&] { return DirectionFixture(huge, 1e-3); }, [](const DirectionFixture& f) { return f.direction(); });
-  unit_or_throws("spin", [&] { return SpinFixture(huge, 1e-3); }, [](const SpinFixture& f) { return f.direction(); });
-  unit_or_throws("plane", [&] { return PlaneFixture(p, huge, PlaneSide::on, 1e-3); }, [](const PlaneFixture& f) { return f.normal(); });
-  unit_or_throws("rcm_cone", [&] { return RcmConeFixture(RcmConeSettings{.apex = p, .axis = huge, .half_angle = 0.5, .epsilon = 1e-3, .angle_epsilon = 0.1}); }, [](const RcmConeFixture& f) { return f.axis(); });
+    INFO("direction " << huge.transpose());
+    auto unit_or_throws = [](const char* what, auto make, auto get) {
+      INFO(what);
+      try {
+        const auto f = make();
+        const Vec3 d = get(f);
+        CHECK(d.allFinite());
+        CHECK(std::abs(d.norm() - 1.0) < 1e-12);
+      } catch (const std::invalid_argument& e) {
+        CHECK_THAT(std::string(e.what()),
+                   Catch::Contains("direction") || Catch::Contains("normal") || Catch::Contains("axis"));
+      }
+    };
+    unit_or_throws(
+        "line", [&] { return LineFixture(p, huge, 1e-3); }, [](const LineFixture& f) { return f.direction(); });
+    unit_or_throws(
+        "direction", [&] { return DirectionFixture(huge, 1e-3); },
+        [](const DirectionFixture& f) { return f.direction(); });
+    unit_or_throws(
+        "spin", [&] { return SpinFixture(huge, 1e-3); }, [](const SpinFixture& f) { return f.direction(); });
+    unit_or_throws(
+        "plane", [&] { return PlaneFixture(p, huge, PlaneSide::on, 1e-3); },
+        [](const PlaneFixture& f) { return f.normal(); });
+    unit_or_throws(
+        "rcm_cone",
+        [&] {
+          return RcmConeFixture(
+              RcmConeSettings{.apex = p, .axis = huge, .half_angle = 0.5, .epsilon = 1e-3, .angle_epsilon = 0.1});
+        },
+        [](const RcmConeFixture& f) { return f.axis(); });
   }
 }
 
@@ -157,15 +191,55 @@ TEST_CASE("bad input, fixtures: option gaps (weights, recovery steps, facet coun
   };
   const Vec3 p = Vec3::Zero(), z = Vec3::UnitZ();
   check_table({
-      {"soft weight inf", [&] { DotFixture(p, 1e-3, opts([](FixtureOptions& o) { o.role = FixtureRole::soft; o.weight = kInf; })); }, {"dot fixture 'g'", "weight"}},
-      {"soft weight negative", [&] { LineFixture(p, z, 1e-3, opts([](FixtureOptions& o) { o.role = FixtureRole::soft; o.weight = -2.0; })); }, {"line fixture 'g'", "weight"}},
-      {"recovery_step inf", [&] { PlaneFixture(p, z, PlaneSide::below, 1e-3, opts([](FixtureOptions& o) { o.recovery_step = kInf; })); }, {"plane fixture 'g'", "recovery_step"}},
-      {"recovery_step -inf", [&] { SpinFixture(z, 0.1, opts([](FixtureOptions& o) { o.recovery_step = -kInf; })); }, {"spin fixture 'g'", "recovery_step"}},
-      {"sphere facets n negative", [&] { SphereFixture(SphereSettings{.center = p, .radius = 0.01, .mode = SphereMode::inside, .offset = 0.0, .epsilon = 1e-4}, opts([](FixtureOptions& o) { o.facets_n = -12; })); }, {"sphere fixture 'g'", "facets n"}},
-      {"port facets n INT_MIN", [&] { PortRcmFixture(p, 1e-4, opts([](FixtureOptions& o) { o.facets_n = std::numeric_limits<int>::min(); })); }, {"port_rcm fixture 'g'", "facets n"}},
-      {"sphere offset inf", [&] { SphereFixture(SphereSettings{.center = p, .radius = 0.01, .mode = SphereMode::surface, .offset = kInf, .epsilon = 1e-4}, opts([](FixtureOptions&) {})); }, {"sphere fixture 'g'", "offset"}},
-      {"cone half_angle -0", [&] { RcmConeFixture(RcmConeSettings{.apex = p, .axis = z, .half_angle = -0.0, .epsilon = 1e-3, .angle_epsilon = 0.1}, opts([](FixtureOptions&) {})); }, {"rcm_cone fixture 'g'", "half_angle"}},
-      {"direction eps just above pi", [&] { DirectionFixture(z, std::nextafter(std::numbers::pi, 4.0), opts([](FixtureOptions&) {})); }, {"direction fixture 'g'", "epsilon"}},
+      {"soft weight inf",
+       [&] {
+         DotFixture(p, 1e-3, opts([](FixtureOptions& o) {
+                      o.role = FixtureRole::soft;
+                      o.weight = kInf;
+                    }));
+       },
+       {"dot fixture 'g'", "weight"}},
+      {"soft weight negative",
+       [&] {
+         LineFixture(p, z, 1e-3, opts([](FixtureOptions& o) {
+                       o.role = FixtureRole::soft;
+                       o.weight = -2.0;
+                     }));
+       },
+       {"line fixture 'g'", "weight"}},
+      {"recovery_step inf",
+       [&] { PlaneFixture(p, z, PlaneSide::below, 1e-3, opts([](FixtureOptions& o) { o.recovery_step = kInf; })); },
+       {"plane fixture 'g'", "recovery_step"}},
+      {"recovery_step -inf",
+       [&] { SpinFixture(z, 0.1, opts([](FixtureOptions& o) { o.recovery_step = -kInf; })); },
+       {"spin fixture 'g'", "recovery_step"}},
+      {"sphere facets n negative",
+       [&] {
+         SphereFixture(
+             SphereSettings{.center = p, .radius = 0.01, .mode = SphereMode::inside, .offset = 0.0, .epsilon = 1e-4},
+             opts([](FixtureOptions& o) { o.facets_n = -12; }));
+       },
+       {"sphere fixture 'g'", "facets n"}},
+      {"port facets n INT_MIN",
+       [&] { PortRcmFixture(p, 1e-4, opts([](FixtureOptions& o) { o.facets_n = std::numeric_limits<int>::min(); })); },
+       {"port_rcm fixture 'g'", "facets n"}},
+      {"sphere offset inf",
+       [&] {
+         SphereFixture(
+             SphereSettings{.center = p, .radius = 0.01, .mode = SphereMode::surface, .offset = kInf, .epsilon = 1e-4},
+             opts([](FixtureOptions&) {}));
+       },
+       {"sphere fixture 'g'", "offset"}},
+      {"cone half_angle -0",
+       [&] {
+         RcmConeFixture(
+             RcmConeSettings{.apex = p, .axis = z, .half_angle = -0.0, .epsilon = 1e-3, .angle_epsilon = 0.1},
+             opts([](FixtureOptions&) {}));
+       },
+       {"rcm_cone fixture 'g'", "half_angle"}},
+      {"direction eps just above pi",
+       [&] { DirectionFixture(z, std::nextafter(std::numbers::pi, 4.0), opts([](FixtureOptions&) {})); },
+       {"direction fixture 'g'", "epsilon"}},
   });
 }
 
@@ -188,7 +262,9 @@ TEST_CASE("bad input, CycleConfig: every field out of range is rejected with its
       {"dt NaN", with([](CycleConfig& c) { c.dt = kNan; }), {"CycleConfig.dt"}},
       {"dt inf", with([](CycleConfig& c) { c.dt = kInf; }), {"CycleConfig.dt"}},
       {"position_weight -1", with([](CycleConfig& c) { c.position_weight = -1.0; }), {"CycleConfig.position_weight"}},
-      {"orientation_weight NaN", with([](CycleConfig& c) { c.orientation_weight = kNan; }), {"CycleConfig.orientation_weight"}},
+      {"orientation_weight NaN",
+       with([](CycleConfig& c) { c.orientation_weight = kNan; }),
+       {"CycleConfig.orientation_weight"}},
       {"damping inf", with([](CycleConfig& c) { c.damping = kInf; }), {"CycleConfig.damping"}},
       {"damping negative", with([](CycleConfig& c) { c.damping = -1e-8; }), {"CycleConfig.damping"}},
       {"velocity_scale 0", with([](CycleConfig& c) { c.velocity_scale = 0.0; }), {"CycleConfig.velocity_scale"}},
@@ -204,14 +280,24 @@ TEST_CASE("bad input, CycleConfig: every field out of range is rejected with its
       {"exact_max_rounds 0", with([](CycleConfig& c) { c.exact_max_rounds = 0; }), {"CycleConfig.exact_max_rounds"}},
       {"exact_tolerance 1", with([](CycleConfig& c) { c.exact_tolerance = 1.0; }), {"CycleConfig.exact_tolerance"}},
       {"exact_tolerance 0", with([](CycleConfig& c) { c.exact_tolerance = 0.0; }), {"CycleConfig.exact_tolerance"}},
-      {"second_order_tolerance NaN", with([](CycleConfig& c) { c.second_order_tolerance = kNan; }), {"CycleConfig.second_order_tolerance"}},
-      {"recovery_min_progress 2", with([](CycleConfig& c) { c.recovery_min_progress = 2.0; }), {"CycleConfig.recovery_min_progress"}},
+      {"second_order_tolerance NaN",
+       with([](CycleConfig& c) { c.second_order_tolerance = kNan; }),
+       {"CycleConfig.second_order_tolerance"}},
+      {"recovery_min_progress 2",
+       with([](CycleConfig& c) { c.recovery_min_progress = 2.0; }),
+       {"CycleConfig.recovery_min_progress"}},
       {"max_rounds 0", with([](CycleConfig& c) { c.max_rounds = 0; }), {"CycleConfig.max_rounds"}},
       {"verify_halvings -1", with([](CycleConfig& c) { c.verify_halvings = -1; }), {"CycleConfig.verify_halvings"}},
       {"verify_halvings 61", with([](CycleConfig& c) { c.verify_halvings = 61; }), {"CycleConfig.verify_halvings"}},
-      {"qp_feasibility_tolerance 0", with([](CycleConfig& c) { c.qp_feasibility_tolerance = 0.0; }), {"CycleConfig.qp_feasibility_tolerance"}},
-      {"nlopt_xtol_rel negative", with([](CycleConfig& c) { c.nlopt_xtol_rel = -1.0; }), {"CycleConfig.nlopt_xtol_rel"}},
-      {"nlopt_max_evaluations 0", with([](CycleConfig& c) { c.nlopt_max_evaluations = 0; }), {"CycleConfig.nlopt_max_evaluations"}},
+      {"qp_feasibility_tolerance 0",
+       with([](CycleConfig& c) { c.qp_feasibility_tolerance = 0.0; }),
+       {"CycleConfig.qp_feasibility_tolerance"}},
+      {"nlopt_xtol_rel negative",
+       with([](CycleConfig& c) { c.nlopt_xtol_rel = -1.0; }),
+       {"CycleConfig.nlopt_xtol_rel"}},
+      {"nlopt_max_evaluations 0",
+       with([](CycleConfig& c) { c.nlopt_max_evaluations = 0; }),
+       {"CycleConfig.nlopt_max_evaluations"}},
   });
 }
 
@@ -266,7 +352,9 @@ TEST_CASE("bad input, CycleSolver: user fixtures that break the block contract a
       {"dim 4", build(F::dim_4), {"fixture 0", "rogue", "dim"}},
       {"halfspace of dim 2", build(F::halfspace_dim_2), {"fixture 0", "halfspace", "dim 1"}},
       {"facet set of another dim", build(F::facet_dim), {"fixture 0", "facet set of dim 2"}},
-      {"B with 2 columns", [&] { CycleSolver s(model, one(std::make_unique<WrongColumnsFixture>()), {}); }, {"fixture 0", "columns"}},
+      {"B with 2 columns",
+       [&] { CycleSolver s(model, one(std::make_unique<WrongColumnsFixture>()), {}); },
+       {"fixture 0", "columns"}},
       {"null fixture", [&] { CycleSolver s(model, std::move(with_null), {}); }, {"fixture 0", "null"}},
   });
 }
@@ -290,8 +378,10 @@ TEST_CASE("bad input, CycleSolver: a fixture that turns non-finite at run time g
     INFO(to_string(r.status));
     CHECK(is_hold(r.status));
     CHECK(r.dq.isZero(0.0));
-    if (fault == RogueFixture::Fault::nan_when_moved) CHECK(r.status == CycleStatus::invalid_input);
-    else CHECK((r.status == CycleStatus::verification_failed && r.failed_fixture == 0));
+    if (fault == RogueFixture::Fault::nan_when_moved)
+      CHECK(r.status == CycleStatus::invalid_input);
+    else
+      CHECK((r.status == CycleStatus::verification_failed && r.failed_fixture == 0));
   }
 }
 
@@ -355,18 +445,33 @@ TEST_CASE("bad input, Controller: gaps in the settings table, and a failed switc
     return s;
   };
   auto build = [&](ControllerSettings s) { return [&, s] { Controller c(driver, clock, cycle, s); }; };
-  auto build_limits = [&](JointLimits l) { return [&, l] { Controller c(driver, clock, cycle, l, ControllerSettings{}); }; };
-  JointLimits nan_lower = JointLimits::from(model), inf_velocity = JointLimits::from(model), neg_velocity = JointLimits::from(model);
+  auto build_limits = [&](JointLimits l) {
+    return [&, l] { Controller c(driver, clock, cycle, l, ControllerSettings{}); };
+  };
+  JointLimits nan_lower = JointLimits::from(model), inf_velocity = JointLimits::from(model),
+              neg_velocity = JointLimits::from(model);
   nan_lower.lower[0] = kNan;
   inf_velocity.velocity[2] = kInf;
   neg_velocity.velocity[1] = -1.0;
   check_table({
-      {"limit_tolerance negative", build(settings([](ControllerSettings& s) { s.limit_tolerance = -1e-9; })), {"limit_tolerance"}},
-      {"limit_tolerance NaN", build(settings([](ControllerSettings& s) { s.limit_tolerance = kNan; })), {"limit_tolerance"}},
-      {"timing_capacity -1", build(settings([](ControllerSettings& s) { s.timing_capacity = -1; })), {"timing_capacity"}},
-      {"period differs from the cycle's dt", build(settings([](ControllerSettings& s) { s.period_s = 2e-3; })), {"dt", "period"}},
-      {"velocity_scale NaN", build(settings([](ControllerSettings& s) { s.velocity_scale = kNan; })), {"velocity_scale"}},
-      {"input_timeout inf", build(settings([](ControllerSettings& s) { s.input_timeout_s = kInf; })), {"input_timeout_s"}},
+      {"limit_tolerance negative",
+       build(settings([](ControllerSettings& s) { s.limit_tolerance = -1e-9; })),
+       {"limit_tolerance"}},
+      {"limit_tolerance NaN",
+       build(settings([](ControllerSettings& s) { s.limit_tolerance = kNan; })),
+       {"limit_tolerance"}},
+      {"timing_capacity -1",
+       build(settings([](ControllerSettings& s) { s.timing_capacity = -1; })),
+       {"timing_capacity"}},
+      {"period differs from the cycle's dt",
+       build(settings([](ControllerSettings& s) { s.period_s = 2e-3; })),
+       {"dt", "period"}},
+      {"velocity_scale NaN",
+       build(settings([](ControllerSettings& s) { s.velocity_scale = kNan; })),
+       {"velocity_scale"}},
+      {"input_timeout inf",
+       build(settings([](ControllerSettings& s) { s.input_timeout_s = kInf; })),
+       {"input_timeout_s"}},
       {"NaN lower limit", build_limits(nan_lower), {"joint 0", "lower limit"}},
       {"infinite velocity limit", build_limits(inf_velocity), {"joint 2", "velocity"}},
       {"negative velocity limit", build_limits(neg_velocity), {"joint 1", "velocity"}},
@@ -396,16 +501,41 @@ TEST_CASE("bad input, LoopbackDriver: gaps in the settings table, failed calls c
   };
   auto build = [](LoopbackSettings s) { return [s] { LoopbackDriver d(VecX::Zero(2), s); }; };
   check_table({
-      {"read_error_rate NaN", build(settings([](LoopbackSettings& s) { s.read_error_rate = kNan; })), {"read_error_rate"}},
-      {"write_error_rate -0.1", build(settings([](LoopbackSettings& s) { s.write_error_rate = -0.1; })), {"write_error_rate"}},
+      {"read_error_rate NaN",
+       build(settings([](LoopbackSettings& s) { s.read_error_rate = kNan; })),
+       {"read_error_rate"}},
+      {"write_error_rate -0.1",
+       build(settings([](LoopbackSettings& s) { s.write_error_rate = -0.1; })),
+       {"write_error_rate"}},
       {"stall_rate inf", build(settings([](LoopbackSettings& s) { s.stall_rate = kInf; })), {"stall_rate"}},
-      {"stall_duration inf", build(settings([](LoopbackSettings& s) { s.stall_rate = 0.1; s.stall_duration_s = kInf; })), {"stall_duration_s"}},
-      {"fault at NaN", build(settings([](LoopbackSettings& s) { s.faults = {{kNan, FaultKind::drop, 0.0}}; })), {"faults[0].at"}},
-      {"second fault at inf", build(settings([](LoopbackSettings& s) { s.faults = {{0.1, FaultKind::drop, 0.0}, {kInf, FaultKind::read_error, 0.0}}; })), {"faults[1].at"}},
-      {"stall of NaN duration", build(settings([](LoopbackSettings& s) { s.faults = {{0.1, FaultKind::stall, kNan}}; })), {"faults[0].duration"}},
+      {"stall_duration inf",
+       build(settings([](LoopbackSettings& s) {
+         s.stall_rate = 0.1;
+         s.stall_duration_s = kInf;
+       })),
+       {"stall_duration_s"}},
+      {"fault at NaN",
+       build(settings([](LoopbackSettings& s) {
+         s.faults = {{kNan, FaultKind::drop, 0.0}};
+       })),
+       {"faults[0].at"}},
+      {"second fault at inf",
+       build(settings([](LoopbackSettings& s) {
+         s.faults = {{0.1, FaultKind::drop, 0.0}, {kInf, FaultKind::read_error, 0.0}};
+       })),
+       {"faults[1].at"}},
+      {"stall of NaN duration",
+       build(settings([](LoopbackSettings& s) {
+         s.faults = {{0.1, FaultKind::stall, kNan}};
+       })),
+       {"faults[0].duration"}},
       {"lag inf", build(settings([](LoopbackSettings& s) { s.lag_s = kInf; })), {"lag_s"}},
-      {"latency too large", build(settings([](LoopbackSettings& s) { s.latency_cycles = 1 << 30; })), {"latency_cycles"}},
-      {"record_capacity negative", build(settings([](LoopbackSettings& s) { s.record_capacity = -5; })), {"record_capacity"}},
+      {"latency too large",
+       build(settings([](LoopbackSettings& s) { s.latency_cycles = 1 << 30; })),
+       {"latency_cycles"}},
+      {"record_capacity negative",
+       build(settings([](LoopbackSettings& s) { s.record_capacity = -5; })),
+       {"record_capacity"}},
       {"initial inf", [] { LoopbackDriver d(VecX::Constant(3, kInf)); }, {"initial"}},
   });
 

@@ -41,7 +41,8 @@ struct DocCase {
 std::string alias_bomb(int levels) {
   std::string y = "a0: &a0 [x, x]\n";
   for (int i = 1; i < levels; ++i)
-    y += rel_test::numbered("a", i) + ": &a" + std::to_string(i) + " [*a" + std::to_string(i - 1) + ", *a" + std::to_string(i - 1) + "]\n";
+    y += rel_test::numbered("a", i) + ": &a" + std::to_string(i) + " [*a" + std::to_string(i - 1) + ", *a" +
+         std::to_string(i - 1) + "]\n";
   return y;
 }
 
@@ -63,20 +64,66 @@ TEST_CASE("bad input, scenario: documents that are not scenarios are rejected in
       {"a list", "- 1\n- 2\n", ""},
       {"a scalar", "42\n", ""},
       {"null", "~\n", ""},
-      {"binary garbage", std::string("\x7f" "ELF\x02\x01\x01\0\0\0\0\0\x03\0>\0", 16), ""},
+      {"binary garbage",
+       std::string("\x7f"
+                   "ELF\x02\x01\x01\0\0\0\0\0\x03\0>\0",
+                   16),
+       ""},
       {"NUL bytes inside", nul_inside, ""},
       {"invalid UTF-8 before the document", bad_utf8, ""},
       {"deeply nested lists", repeat("[", 5000) + repeat("]", 5000) + "\n", ""},
       {"deeply nested maps", repeat("{a: ", 3000) + "1" + repeat("}", 3000) + "\n", ""},
       {"alias bomb at the top level", alias_bomb(40), ""},
       {"alias bomb inside a fixture", good() + "        label: x\n        extra: &e [*e]\n", ""},
-      {"epsilon 1e999", [] { std::string y = good(); y.replace(y.find("1.0e-4"), 6, "1e999"); return y; }(), "epsilon"},
-      {"epsilon hex", [] { std::string y = good(); y.replace(y.find("1.0e-4"), 6, "0x10"); return y; }(), "epsilon"},
-      {"duration 1e300", [] { std::string y = good(); y.replace(y.find("0.01"), 4, "1e300"); return y; }(), "duration"},
-      {"duration denormal", [] { std::string y = good(); y.replace(y.find("0.01"), 4, "4.9e-324"); return y; }(), "duration"},
-      {"point with 1e400", [] { std::string y = good(); y.replace(y.find("-0.699"), 6, "1e400"); return y; }(), "point"},
-      {"version huge", [] { std::string y = good(); y.replace(y.find("vfix_scenario: 1"), 16, "vfix_scenario: 99999999999999999999"); return y; }(), "vfix_scenario"},
-      {"a tab for indentation", [] { std::string y = good(); y.replace(y.find("  tip"), 2, "\t"); return y; }(), ""},
+      {"epsilon 1e999",
+       [] {
+         std::string y = good();
+         y.replace(y.find("1.0e-4"), 6, "1e999");
+         return y;
+       }(),
+       "epsilon"},
+      {"epsilon hex",
+       [] {
+         std::string y = good();
+         y.replace(y.find("1.0e-4"), 6, "0x10");
+         return y;
+       }(),
+       "epsilon"},
+      {"duration 1e300",
+       [] {
+         std::string y = good();
+         y.replace(y.find("0.01"), 4, "1e300");
+         return y;
+       }(),
+       "duration"},
+      {"duration denormal",
+       [] {
+         std::string y = good();
+         y.replace(y.find("0.01"), 4, "4.9e-324");
+         return y;
+       }(),
+       "duration"},
+      {"point with 1e400",
+       [] {
+         std::string y = good();
+         y.replace(y.find("-0.699"), 6, "1e400");
+         return y;
+       }(),
+       "point"},
+      {"version huge",
+       [] {
+         std::string y = good();
+         y.replace(y.find("vfix_scenario: 1"), 16, "vfix_scenario: 99999999999999999999");
+         return y;
+       }(),
+       "vfix_scenario"},
+      {"a tab for indentation",
+       [] {
+         std::string y = good();
+         y.replace(y.find("  tip"), 2, "\t");
+         return y;
+       }(),
+       ""},
       {"a very long key (YAML caps simple keys at 1024 characters)", good() + repeat("k", 100000) + ": 1\n", ""},
       {"an unknown key of 1000 characters", good() + repeat("k", 1000) + ": 1\n", "unknown key"},
       {"two documents", good() + "---\n" + good(), ""},

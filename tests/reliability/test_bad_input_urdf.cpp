@@ -17,10 +17,12 @@ namespace {
 
 std::string two_joints(const std::string& origin1, const std::string& limit1, const std::string& limit2) {
   return "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>"
-         "<joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>" + origin1 +
-         "<axis xyz=\"0 0 1\"/>" + limit1 + "</joint>"
+         "<joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>" +
+         origin1 + "<axis xyz=\"0 0 1\"/>" + limit1 +
+         "</joint>"
          "<joint name=\"j2\" type=\"prismatic\"><parent link=\"b\"/><child link=\"c\"/><origin xyz=\"0.1 0 0\"/>"
-         "<axis xyz=\"1 0 0\"/>" + limit2 + "</joint></robot>";
+         "<axis xyz=\"1 0 0\"/>" +
+         limit2 + "</joint></robot>";
 }
 
 /// Links a and b with `depth` nested unknown elements between them.
@@ -40,19 +42,21 @@ std::string long_chain(int n, bool cyclic) {
   for (int i = 0; i <= n; ++i) xml += "<link name=\"l" + std::to_string(i) + "\"/>";
   const std::string last = "l" + std::to_string(n);
   xml += cyclic ? "<link name=\"side\"/><joint name=\"to_side\" type=\"fixed\"><parent link=\"root\"/>"
-                  "<child link=\"side\"/></joint><joint name=\"back\" type=\"fixed\"><parent link=\"" + last +
-                      "\"/><child link=\"l0\"/></joint>"
+                  "<child link=\"side\"/></joint><joint name=\"back\" type=\"fixed\"><parent link=\"" +
+                      last + "\"/><child link=\"l0\"/></joint>"
                 : "<joint name=\"first\" type=\"fixed\"><parent link=\"root\"/><child link=\"l0\"/></joint>";
   for (int i = 0; i < n; ++i)
     xml += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"l" + std::to_string(i) +
-           "\"/><child link=\"l" + std::to_string(i + 1) + "\"/><axis xyz=\"0 0 1\"/>"
+           "\"/><child link=\"l" + std::to_string(i + 1) +
+           "\"/><axis xyz=\"0 0 1\"/>"
            "<limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint>";
   return xml + "</robot>";
 }
 
 const std::string kLimit = "<limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/>";
 
-void expect_rejected(const std::string& what, const std::string& xml, const std::string& tip, double max_seconds = 5.0) {
+void expect_rejected(const std::string& what, const std::string& xml, const std::string& tip,
+                     double max_seconds = 5.0) {
   INFO(what);
   const auto t0 = std::chrono::steady_clock::now();
   try {
@@ -76,14 +80,16 @@ TEST_CASE("bad input, URDF: hostile documents are rejected quickly in one line")
   std::string prev = "l";
   for (int i = 1; i < 10; ++i) {
     const std::string name = rel_test::numbered("l", i);
-    laughs += "<!ENTITY " + name + " \"" + std::string() ;
+    laughs += "<!ENTITY " + name + " \"" + std::string();
     for (int k = 0; k < 10; ++k) laughs += "&" + prev + ";";
     laughs += "\">";
     prev = name;
   }
   laughs += "]><robot name=\"&" + prev + ";\"><link name=\"a\"/></robot>";
   expect_rejected("entity expansion bomb", laughs, "a");
-  expect_rejected("external entity", "<?xml version=\"1.0\"?><!DOCTYPE r [<!ENTITY x SYSTEM \"file:///etc/passwd\">]><robot name=\"&x;\"/>", "a");
+  expect_rejected(
+      "external entity",
+      "<?xml version=\"1.0\"?><!DOCTYPE r [<!ENTITY x SYSTEM \"file:///etc/passwd\">]><robot name=\"&x;\"/>", "a");
   static const char nul[] = "<robot name=\"r\">\0<link name=\"a\"/></robot>";
   expect_rejected("NUL bytes", std::string(nul, sizeof nul - 1), "a");
   expect_rejected("unterminated", "<robot name=\"r\"><link name=\"a\">", "a");
@@ -133,8 +139,8 @@ TEST_CASE("bad input, URDF: a UTF-8 byte-order mark and a 300-joint chain are fi
   std::string chain = "<robot name=\"r\"><link name=\"l0\"/>";
   for (int i = 0; i < 300; ++i)
     chain += "<link name=\"l" + std::to_string(i + 1) + "\"/><joint name=\"j" + std::to_string(i) +
-             "\" type=\"revolute\"><parent link=\"l" + std::to_string(i) + "\"/><child link=\"l" + std::to_string(i + 1) +
-             "\"/><origin xyz=\"0.01 0 0\"/><axis xyz=\"0 0 1\"/>" + kLimit + "</joint>";
+             "\" type=\"revolute\"><parent link=\"l" + std::to_string(i) + "\"/><child link=\"l" +
+             std::to_string(i + 1) + "\"/><origin xyz=\"0.01 0 0\"/><axis xyz=\"0 0 1\"/>" + kLimit + "</joint>";
   chain += "</robot>";
   const RobotModel m = load_urdf_string(chain, "l300");
   REQUIRE(m.dof() == 300);

@@ -46,7 +46,8 @@ TEST_CASE("fuzz corpus replay: URDF") {
 
 TEST_CASE("fuzz corpus replay: scenario") {
   const std::string dir = vfix::rel_test::source_path("data/scenarios");
-  CHECK(replay("scenario", [&](const std::uint8_t* d, std::size_t n) { return vfix::fuzz::scenario_one(d, n, dir); }) >= 3);
+  CHECK(replay("scenario", [&](const std::uint8_t* d, std::size_t n) { return vfix::fuzz::scenario_one(d, n, dir); }) >=
+        3);
 }
 
 TEST_CASE("fuzz corpus replay: QP JSON") {

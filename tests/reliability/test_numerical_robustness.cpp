@@ -1,4 +1,4 @@
-// Numerical robustness (issue 7): singular configurations (arm stretched, axes aligned),
+// Numerical robustness: singular configurations (arm stretched, axes aligned),
 // a redundant arm (panda), nearly parallel facet rows, tiny and huge tolerances, a singular
 // Hessian. Every cycle of a seeded input stream (ordinary, large and huge inputs) is checked by
 // the property checker (tests/reliability/property): finite dq within the increment and joint
@@ -29,7 +29,7 @@ struct StreamOutcome {
   double max_step_ratio = 0.0;  ///< max over cycles and joints of |dq_k| / (q̇_max,k dt scale)
   /// max of |dq_k| − step_k (1 + 1e-9) − 1e-15: the increment limit with the cycle's slack [m or rad]
   double max_step_excess = -1.0;
-  VecX q;                       ///< final state
+  VecX q;  ///< final state
 };
 
 /// `cycles` cycles from q0: inputs mostly ordinary (up to `scale` m per cycle), some large,
@@ -67,7 +67,8 @@ StreamOutcome run_stream(CycleSolver& solver, VecX q, int cycles, std::uint64_t 
 }
 
 void report(const StreamOutcome& o) {
-  for (const Violation& v : o.violations) UNSCOPED_INFO("cycle " << v.cycle << ": " << to_string(v.kind) << ": " << v.detail);
+  for (const Violation& v : o.violations)
+    UNSCOPED_INFO("cycle " << v.cycle << ": " << to_string(v.kind) << ": " << v.detail);
   CHECK(o.violations.empty());
   CHECK(o.max_step_excess <= 0.0);
   CHECK(o.max_step_ratio <= 1.0 + 1e-6);
@@ -150,8 +151,9 @@ TEST_CASE("numerics: stretched and aligned-axis singular configurations", "[nume
       CycleConfig cfg;
       cfg.damping = damping;
       const Vec3 tip = tip_at(m, q);
-      CycleSolver s(m, fixtures(std::make_unique<DotFixture>(tip, 1e-4),
-                                std::make_unique<DirectionFixture>(axis_at(m, q), 1e-3)), cfg);
+      CycleSolver s(
+          m, fixtures(std::make_unique<DotFixture>(tip, 1e-4), std::make_unique<DirectionFixture>(axis_at(m, q), 1e-3)),
+          cfg);
       const StreamOutcome o = run_stream(s, q, cycles, seed + 2);
       report(o);
       CHECK(o.ok > 0);
@@ -162,7 +164,8 @@ TEST_CASE("numerics: stretched and aligned-axis singular configurations", "[nume
     const VecX q = VecX::Zero(m.dof());
     CycleConfig cfg;
     cfg.orientation_weight = 1.0;
-    CycleSolver s(m, fixtures(std::make_unique<PlaneFixture>(tip_at(m, q), Vec3::UnitY(), PlaneSide::below, 1e-5)), cfg);
+    CycleSolver s(m, fixtures(std::make_unique<PlaneFixture>(tip_at(m, q), Vec3::UnitY(), PlaneSide::below, 1e-5)),
+                  cfg);
     const StreamOutcome o = run_stream(s, q, cycles, seed + 3);
     report(o);
     CHECK(o.ok > 0);
@@ -173,8 +176,11 @@ TEST_CASE("numerics: stretched and aligned-axis singular configurations", "[nume
     CycleConfig cfg;
     cfg.mode = SolveMode::exact;
     const Vec3 rcm(0.0, -0.699, 0.0);  // (moves with j1-j3; a violated start is fine too)
-    CycleSolver s(m, fixtures(std::make_unique<PortRcmFixture>(rcm, 1e-4),
-                              std::make_unique<SphereFixture>(tip_at(m, q), 0.012, SphereMode::inside, 0.0, 1e-5)), cfg);
+    CycleSolver s(m,
+                  fixtures(std::make_unique<PortRcmFixture>(rcm, 1e-4),
+                           std::make_unique<SphereFixture>(
+                               SphereSettings{.center = tip_at(m, q), .radius = 0.012, .epsilon = 1e-5})),
+                  cfg);
     report(run_stream(s, q, cycles, seed + 4));
   }
 }
@@ -207,10 +213,11 @@ TEST_CASE("numerics: nearly parallel facet rows and planes", "[numerics]") {
     for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
       CycleConfig cfg;
       cfg.mode = mode;
-      CycleSolver s(m, fixtures(std::make_unique<PlaneFixture>(tip, n1, PlaneSide::below, 1e-5),
-                                std::make_unique<PlaneFixture>(tip + n2 * 1e-9, n2, PlaneSide::below, 1e-5),
-                                std::make_unique<PlaneFixture>(tip, -n2, PlaneSide::below, 1e-5),
-                                std::make_unique<PlaneFixture>(tip, n1, PlaneSide::on, 2e-5)),
+      CycleSolver s(m,
+                    fixtures(std::make_unique<PlaneFixture>(tip, n1, PlaneSide::below, 1e-5),
+                             std::make_unique<PlaneFixture>(tip + n2 * 1e-9, n2, PlaneSide::below, 1e-5),
+                             std::make_unique<PlaneFixture>(tip, -n2, PlaneSide::below, 1e-5),
+                             std::make_unique<PlaneFixture>(tip, n1, PlaneSide::on, 2e-5)),
                     cfg);
       report(run_stream(s, q, cycles, vfix::test::seed() + 6));
     }
@@ -221,9 +228,14 @@ TEST_CASE("numerics: nearly parallel facet rows and planes", "[numerics]") {
   dense.facets_m = 48;
   CycleConfig cfg;
   cfg.lazy_rows = false;  // every row up front: the most degenerate QP
-  CycleSolver s(m, fixtures(std::make_unique<DotFixture>(tip, 1e-9, dense),
-                            std::make_unique<SphereFixture>(tip + Vec3(0, 0, 0.01), 0.01, SphereMode::surface, 0.0, 1e-9, dense)),
-                cfg);
+  CycleSolver s(
+      m,
+      fixtures(std::make_unique<DotFixture>(tip, 1e-9, dense),
+               std::make_unique<SphereFixture>(
+                   SphereSettings{
+                       .center = tip + Vec3(0, 0, 0.01), .radius = 0.01, .mode = SphereMode::surface, .epsilon = 1e-9},
+                   dense)),
+      cfg);
   report(run_stream(s, q, cycles, vfix::test::seed() + 7));
 }
 
@@ -238,13 +250,17 @@ TEST_CASE("numerics: tiny and huge tolerances", "[numerics]") {
   for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
     CycleConfig cfg;
     cfg.mode = mode;
-    CycleSolver t(m, fixtures(std::make_unique<DotFixture>(tip, tiny), std::make_unique<DirectionFixture>(axis, 1e-12),
-                              std::make_unique<LineFixture>(tip, axis, tiny), std::make_unique<PortRcmFixture>(tip - 0.01 * axis, tiny)),
+    CycleSolver t(m,
+                  fixtures(std::make_unique<DotFixture>(tip, tiny), std::make_unique<DirectionFixture>(axis, 1e-12),
+                           std::make_unique<LineFixture>(tip, axis, tiny),
+                           std::make_unique<PortRcmFixture>(tip - 0.01 * axis, tiny)),
                   cfg);
     report(run_stream(t, q, cycles, vfix::test::seed() + 8));
-    CycleSolver h(m, fixtures(std::make_unique<DotFixture>(tip, huge), std::make_unique<DirectionFixture>(axis, 3.0),
-                              std::make_unique<SphereFixture>(tip, 1e3, SphereMode::surface, 0.0, huge),
-                              std::make_unique<SpinFixture>(axis, std::numbers::pi / 2)),
+    CycleSolver h(m,
+                  fixtures(std::make_unique<DotFixture>(tip, huge), std::make_unique<DirectionFixture>(axis, 3.0),
+                           std::make_unique<SphereFixture>(SphereSettings{
+                               .center = tip, .radius = 1e3, .mode = SphereMode::surface, .epsilon = huge}),
+                           std::make_unique<SpinFixture>(axis, std::numbers::pi / 2)),
                   cfg);
     const StreamOutcome o = run_stream(h, q, cycles, vfix::test::seed() + 9);
     report(o);

@@ -1,4 +1,4 @@
-// The randomized safety property (issue 7): the runner executable on 10⁴ cases (seed and
+// The randomized safety property: the runner executable on 10⁴ cases (seed and
 // count from VFIX_SEED / VFIX_COUNT, or VFIX_PROPERTY_COUNT for this test alone), and the
 // checker itself against results corrupted on purpose (a checker that cannot fail is no test).
 #include <catch2/catch.hpp>
@@ -159,7 +159,6 @@ TEST_CASE("property checker: detects every kind of violation in corrupted result
   r.status = CycleStatus::verification_failed;
   r.failed_fixture = 3;
   expect(r, true, ViolationKind::hold_without_reason);
-
 }
 
 TEST_CASE("property checker: the step-norm bound, the dead band and the position limits", "[property]") {

@@ -1,4 +1,4 @@
-// Regressions found by the property runner and by fuzzing, in other layers (issue 7). Each
+// Regressions found by the property runner and by fuzzing, in other layers. Each
 // names how it was found and how to replay it.
 #include <catch2/catch.hpp>
 
@@ -50,7 +50,8 @@ TEST_CASE("regression: a box-constrained QP with a nearly singular Hessian is so
   check_box_kkt(pb, r);
 }
 
-TEST_CASE("regression: a box QP whose Hessian's small eigenvalues lie below the refinement floor is solved", "[regression]") {
+TEST_CASE("regression: a box QP whose Hessian's small eigenvalues lie below the refinement floor is solved",
+          "[regression]") {
   // Found by the long property run (vfix_property_runner --seed 20181206 --case 772
   // --dump-qp DIR): a random 6-joint chain, exact mode, no fixture, position weight 6e5 and
   // damping 1e-8, so H has eigenvalues 8e-7 … 1.3e6. The proximal passes contract by

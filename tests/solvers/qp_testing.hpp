@@ -23,8 +23,7 @@ struct RandomQpOptions {
 /// Fills `pb` (reserved for max_vars/max_rows/max_eq) with a feasible random QP: x0 drawn
 /// first, b = A x0 + slack (slack ≥ 0, often 0), f = E x0, lb ≤ x0 ≤ ub.
 /// Returns a short description of the kind of case for failure messages.
-inline std::string random_feasible_qp(std::mt19937_64& rng, QpProblem& pb,
-                                      const RandomQpOptions& opt = {}) {
+inline std::string random_feasible_qp(std::mt19937_64& rng, QpProblem& pb, const RandomQpOptions& opt = {}) {
   std::uniform_int_distribution<int> nd(opt.min_vars, std::min(opt.max_vars, pb.max_vars()));
   std::uniform_int_distribution<int> md(opt.min_rows, std::min(opt.max_rows, pb.max_rows()));
   std::normal_distribution<double> N(0.0, 1.0);
@@ -105,10 +104,10 @@ inline std::string random_feasible_qp(std::mt19937_64& rng, QpProblem& pb,
 }
 
 struct KktReport {
-  double primal = 0.0;         ///< worst constraint violation, relative
-  double dual = 0.0;           ///< most negative inequality/bound multiplier, relative
-  double stationarity = 0.0;   ///< ‖Hx + g + Σ…‖∞, relative
-  double complementarity = 0.0;///< max |multiplier · slack|, relative
+  double primal = 0.0;           ///< worst constraint violation, relative
+  double dual = 0.0;             ///< most negative inequality/bound multiplier, relative
+  double stationarity = 0.0;     ///< ‖Hx + g + Σ…‖∞, relative
+  double complementarity = 0.0;  ///< max |multiplier · slack|, relative
   double worst() const { return std::max({primal, dual, stationarity, complementarity}); }
   std::string str() const {
     return "primal " + std::to_string(primal) + " dual " + std::to_string(dual) + " stat " +
@@ -123,8 +122,7 @@ inline KktReport check_kkt(const QpProblem& pb, const QpResult& r) {
   KktReport k;
   const VecX x = r.x.head(n);
   VecX grad = pb.H.topLeftCorner(n, n) * x + pb.g.head(n);
-  double scale = 1.0 + pb.g.head(n).cwiseAbs().maxCoeff() +
-                 (pb.H.topLeftCorner(n, n) * x).cwiseAbs().maxCoeff();
+  double scale = 1.0 + pb.g.head(n).cwiseAbs().maxCoeff() + (pb.H.topLeftCorner(n, n) * x).cwiseAbs().maxCoeff();
   const double xs = 1.0 + x.cwiseAbs().maxCoeff();
   // primal
   for (int i = 0; i < pb.m; ++i) {
@@ -170,8 +168,7 @@ inline KktReport check_kkt(const QpProblem& pb, const QpResult& r) {
     scale = std::max(scale, 1.0 + std::abs(lam) * rownorm);
     if (a.kind != ConstraintKind::equality) {
       k.dual = std::max(k.dual, -lam / (1.0 + lam_max));
-      k.complementarity = std::max(k.complementarity,
-                                   std::abs(lam * slack) / ((1.0 + lam_max) * xs * (1.0 + rownorm)));
+      k.complementarity = std::max(k.complementarity, std::abs(lam * slack) / ((1.0 + lam_max) * xs * (1.0 + rownorm)));
     }
   }
   k.stationarity = grad.cwiseAbs().maxCoeff() / scale;
@@ -192,10 +189,22 @@ inline double check_farkas(const QpProblem& pb, const QpResult& r, double& gap, 
     VecX row = VecX::Zero(n);
     double beta = 0.0;
     switch (a.kind) {
-      case ConstraintKind::inequality: row = pb.A.row(a.index).head(n).transpose(); beta = pb.b[a.index]; break;
-      case ConstraintKind::equality: row = pb.E.row(a.index).head(n).transpose(); beta = pb.f[a.index]; break;
-      case ConstraintKind::upper_bound: row[a.index] = 1.0; beta = pb.ub[a.index]; break;
-      case ConstraintKind::lower_bound: row[a.index] = -1.0; beta = -pb.lb[a.index]; break;
+      case ConstraintKind::inequality:
+        row = pb.A.row(a.index).head(n).transpose();
+        beta = pb.b[a.index];
+        break;
+      case ConstraintKind::equality:
+        row = pb.E.row(a.index).head(n).transpose();
+        beta = pb.f[a.index];
+        break;
+      case ConstraintKind::upper_bound:
+        row[a.index] = 1.0;
+        beta = pb.ub[a.index];
+        break;
+      case ConstraintKind::lower_bound:
+        row[a.index] = -1.0;
+        beta = -pb.lb[a.index];
+        break;
     }
     if (a.kind != ConstraintKind::equality && w < 0.0) signs_ok = false;
     sum += w * row;
@@ -216,8 +225,7 @@ namespace vfix::test {
 /// feasible k at a time but not together, 2 a row against a bound, 3 inconsistent
 /// equalities, 4 an equality against rows. Returns a description; `planted_first` receives
 /// the index of the first planted row (or −1 for kind 3).
-inline std::string plant_infeasibility(std::mt19937_64& rng, QpProblem& pb, int kind,
-                                       int& planted_first) {
+inline std::string plant_infeasibility(std::mt19937_64& rng, QpProblem& pb, int kind, int& planted_first) {
   std::normal_distribution<double> N(0.0, 1.0);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const int n = pb.n;

@@ -86,8 +86,8 @@ TEST_CASE("active set: seeded random feasible QPs satisfy KKT (cold, warm, resum
     }
   }
   // Printed on every run, for docs/solvers.md (the rate of numerical_error).
-  WARN("random feasible QPs: " << count << " problems, " << solves << " solves (cold, warm, half, resume), "
-                               << failures << " numerical_error");
+  WARN("random feasible QPs: " << count << " problems, " << solves << " solves (cold, warm, half, resume), " << failures
+                               << " numerical_error");
   CHECK(failures <= solves / 1000);
   CHECK(warm_checked >= count - count / 1000 - 1);
   CHECK(resumed > count / 2);
@@ -208,7 +208,11 @@ TEST_CASE("active set: NaN, Inf and wrong sizes are invalid input") {
       {"NaN in ub", [](QpProblem& p, double n, double) { p.ub[2] = n; }},
       {"lb = +inf", [](QpProblem& p, double, double i) { p.lb[0] = i; }},
       {"ub = -inf", [](QpProblem& p, double, double i) { p.ub[0] = -i; }},
-      {"lb > ub", [](QpProblem& p, double, double) { p.lb[1] = 1.0; p.ub[1] = 0.0; }},
+      {"lb > ub",
+       [](QpProblem& p, double, double) {
+         p.lb[1] = 1.0;
+         p.ub[1] = 0.0;
+       }},
       {"n = 0", [](QpProblem& p, double, double) { p.n = 0; }},
       {"n > max_vars", [](QpProblem& p, double, double) { p.n = 4; }},
       {"m > max_rows", [](QpProblem& p, double, double) { p.m = 5; }},
@@ -316,8 +320,7 @@ TEST_CASE("active set: no allocation in solve()/resume() over 10^4 warm-started 
     pb.g.head(n) = -J.transpose() * target;
     pb.m = 0;
     const Matrix3X B = J.topRows(3);
-    for (int k = 0; k < facets; ++k)
-      pb.add_row(dirs.col(k).transpose() * B, 1e-5 - dirs.col(k).dot(a));
+    for (int k = 0; k < facets; ++k) pb.add_row(dirs.col(k).transpose() * B, 1e-5 - dirs.col(k).dot(a));
     pb.lb.head(n).setConstant(-1e-3);
     pb.ub.head(n).setConstant(1e-3);
     const int m_full = pb.m;

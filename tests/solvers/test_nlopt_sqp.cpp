@@ -51,7 +51,7 @@ TEST_CASE("nlopt: a 1-D norm (slab) and the tool-axis style 2-D norm") {
   QpProblem pb(2, 0);
   pb.H.setIdentity();
   pb.g << -3.25, -(std::sqrt(1.75) + 0.661437827766);  // in the normal cone of the corner
-  NormConstraint slab;  // |x₀ − 1| ≤ 0.5
+  NormConstraint slab;                                 // |x₀ − 1| ≤ 0.5
   slab.dim = 1;
   slab.a = Vec3(-1.0, 0, 0);
   slab.B = Matrix3X::Zero(3, 2);
@@ -75,7 +75,7 @@ TEST_CASE("nlopt: a 1-D norm (slab) and the tool-axis style 2-D norm") {
 TEST_CASE("nlopt: objective agrees with the active-set QP on seeded random QPs") {
   std::mt19937_64 rng(test::seed() + 11);
   test::RandomQpOptions opt;
-  opt.max_rows = 120;      // SLSQP is O((m + n) n²) per iteration: keep the subset quick
+  opt.max_rows = 120;  // SLSQP is O((m + n) n²) per iteration: keep the subset quick
   opt.semidefinite = false;
   ActiveSetQp qp(20, 120, 4);
   NloptSettings ns;

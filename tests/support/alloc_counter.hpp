@@ -15,6 +15,7 @@ class AllocationScope {
  public:
   AllocationScope() noexcept : start_(allocation_count()) {}
   std::size_t count() const noexcept { return allocation_count() - start_; }
+
  private:
   std::size_t start_;
 };

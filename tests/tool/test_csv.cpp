@@ -13,11 +13,18 @@ using vfix::test::temp_dir;
 using vfix::test::write_text;
 
 TEST_CASE("csv: a field is quoted exactly when it holds a comma, a quote, CR or LF (RFC 4180)") {
-  const std::pair<std::string, std::string> cases[] = {
-      {"plain", "plain"},          {"sp ace", "sp ace"},           {"el,bow", "\"el,bow\""},
-      {"qu\"ote", "\"qu\"\"ote\""}, {"two\nlines", "\"two\nlines\""}, {"cr\r", "\"cr\r\""},
-      {"", ""},                    {"j\xc3\xa4", "j\xc3\xa4"},      {"<b>&", "<b>&"},
-      {" lead", "\" lead\""},        {"trail\t", "\"trail\t\""},     {"in side", "in side"}};
+  const std::pair<std::string, std::string> cases[] = {{"plain", "plain"},
+                                                       {"sp ace", "sp ace"},
+                                                       {"el,bow", "\"el,bow\""},
+                                                       {"qu\"ote", "\"qu\"\"ote\""},
+                                                       {"two\nlines", "\"two\nlines\""},
+                                                       {"cr\r", "\"cr\r\""},
+                                                       {"", ""},
+                                                       {"j\xc3\xa4", "j\xc3\xa4"},
+                                                       {"<b>&", "<b>&"},
+                                                       {" lead", "\" lead\""},
+                                                       {"trail\t", "\"trail\t\""},
+                                                       {"in side", "in side"}};
   for (const auto& [field, written] : cases) {
     std::string out;
     vfix::append_csv_field(out, field);

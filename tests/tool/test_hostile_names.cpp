@@ -25,11 +25,16 @@ const std::vector<std::string>& hostile_names() {
 std::string xml_escaped(const std::string& s) {
   std::string out;
   for (const char c : s) {
-    if (c == '"') out += "&quot;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '"')
+      out += "&quot;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -58,11 +63,12 @@ std::string write_urdf() {
 /// Python's csv module reads the file; prints {"header": […], "widths": […], "rows": n}.
 nlohmann::json python_csv(const std::string& csv_path) {
   const auto script = temp_dir() / "read_csv.py";
-  write_text(script,
-             "import csv, json, sys\n"
-             "with open(sys.argv[1], newline='', encoding='utf-8') as f:\n"
-             "    rows = list(csv.reader(f, strict=True))\n"
-             "print(json.dumps({'header': rows[0], 'widths': sorted({len(r) for r in rows}), 'rows': len(rows) - 1}))\n");
+  write_text(
+      script,
+      "import csv, json, sys\n"
+      "with open(sys.argv[1], newline='', encoding='utf-8') as f:\n"
+      "    rows = list(csv.reader(f, strict=True))\n"
+      "print(json.dumps({'header': rows[0], 'widths': sorted({len(r) for r in rows}), 'rows': len(rows) - 1}))\n");
   const auto out = temp_dir() / "read_csv.json";
   const std::string cmd = "python3 " + vfix::test::shell_quote(script.string()) + " " +
                           vfix::test::shell_quote(csv_path) + " > " + vfix::test::shell_quote(out.string());
@@ -96,11 +102,12 @@ TEST_CASE("hostile joint names: vfix info and vfix fk keep them exactly", "[regr
 TEST_CASE("hostile joint names: vfix run writes an RFC 4180 CSV with the exact names", "[regression]") {
   const std::string urdf = write_urdf();
   const auto scenario = temp_dir() / "hostile.yaml";
-  write_text(scenario, "vfix_scenario: 1\nrobot:\n  urdf: " + urdf +
-                           "\n  tip: l5\n  q0: {'qu\"ote': 0.3, \"el,bow\": 0.2}\n"
-                           "phases:\n  - name: hold\n    duration: 0.05\n    fixtures:\n"
-                           "      - {type: plane, label: floor, point: [0, 0, -0.5], normal: [0, 0, -1], epsilon: 1.0e-4}\n"
-                           "    input: {kind: velocity, linear: [0, 0.01, 0]}\n");
+  write_text(scenario,
+             "vfix_scenario: 1\nrobot:\n  urdf: " + urdf +
+                 "\n  tip: l5\n  q0: {'qu\"ote': 0.3, \"el,bow\": 0.2}\n"
+                 "phases:\n  - name: hold\n    duration: 0.05\n    fixtures:\n"
+                 "      - {type: plane, label: floor, point: [0, 0, -0.5], normal: [0, 0, -1], epsilon: 1.0e-4}\n"
+                 "    input: {kind: velocity, linear: [0, 0.01, 0]}\n");
   const auto csv = temp_dir() / "hostile.csv";
   const auto r = run_tool({"run", scenario.string(), "--out", csv.string(), "--json"});
   INFO(r.err);

@@ -219,8 +219,8 @@ TEST_CASE("inputs: file rows are replayed, then zero; next() does not allocate")
   CHECK(g.next(st).linear == s.increments.col(0).head<3>());
 
   if (!vfix::test::allocation_counting_enabled()) return;
-  for (auto kind : {vfix::InputKind::hold, vfix::InputKind::velocity, vfix::InputKind::toward,
-                    vfix::InputKind::circle, vfix::InputKind::file}) {
+  for (auto kind : {vfix::InputKind::hold, vfix::InputKind::velocity, vfix::InputKind::toward, vfix::InputKind::circle,
+                    vfix::InputKind::file}) {
     vfix::InputSettings k = s;
     k.kind = kind;
     k.speed = 1e-3;

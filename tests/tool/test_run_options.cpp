@@ -41,8 +41,10 @@ std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p) {
          std::vector<std::string> lines;
          std::string text = read_text(p), cur;
          for (char c : text) {
-           if (c == '\n') lines.push_back(cur), cur.clear();
-           else cur += c;
+           if (c == '\n')
+             lines.push_back(cur), cur.clear();
+           else
+             cur += c;
          }
          return lines;
        }())
@@ -160,11 +162,12 @@ TEST_CASE("vfix: --version, <command> --help and unknown options") {
     CHECK(h.out.find("--help") != std::string::npos);
   }
   const auto run_help = run_tool({"run", "--help"}).out;
-  for (const char* option : {"--out", "--json", "--quiet", "--every", "--progress", "--strict", "--dump-failures"})
+  for (const char* option :
+       {"--out", "--html", "--json", "--quiet", "--every", "--progress", "--strict", "--dump-failures", "--realtime"})
     CHECK(run_help.find(option) != std::string::npos);
   const auto bad = run_tool({"run", dot_scenario(), "--fast"});
   CHECK(bad.exit_code == 2);
-  CHECK(bad.err.rfind("vfix run: unknown option --fast (options of vfix run: --out, --json", 0) == 0);
+  CHECK(bad.err.rfind("vfix run: unknown option --fast (options of vfix run: --out, --html, --json", 0) == 0);
   const auto dash = run_tool({"info", "robot.urdf", "-x"});
   CHECK(dash.exit_code == 2);
   CHECK(dash.err.rfind("vfix info: unknown option -x", 0) == 0);
@@ -196,7 +199,8 @@ TEST_CASE("vfix run: unit slips are warned about, and are errors with --strict",
   CHECK(h.err == "vfix run: " + hours +
                      ": phases[0].duration: 7200 s is 2 hours; probably milliseconds were meant (7.2 s) (unit slips "
                      "are errors in strict mode)\n");
-  const std::string fast = variant("slip_speed.yaml", "input: {kind: hold}", "input: {kind: toward, target: [0, 0, 0], speed: 20}");
+  const std::string fast =
+      variant("slip_speed.yaml", "input: {kind: hold}", "input: {kind: toward, target: [0, 0, 0], speed: 20}");
   const auto f = run_tool({"run", fast, "--strict"});
   CHECK(f.exit_code == 2);
   CHECK(f.err.find("phases[0].input.speed: 20 m/s is beyond what the joints can move the tip at") != std::string::npos);

@@ -73,9 +73,9 @@ double detrended_rms(const std::vector<Vec3>& x) {
   return std::sqrt(s / n);
 }
 
-const std::set<std::string> kStatusWords = {"ok",         "dead_band",      "hold",          "infeasible",
-                                            "verification_failed", "solver_failure", "invalid_input", "rejected",
-                                            "fault",      "inactive"};
+const std::set<std::string> kStatusWords = {
+    "ok",       "dead_band", "hold",    "infeasible", "verification_failed", "solver_failure", "invalid_input",
+    "rejected", "fault",     "inactive"};
 
 }  // namespace
 
@@ -124,8 +124,8 @@ TEST_CASE("vfix run: the trajectory CSV has the required columns, consistent wit
   CHECK(r.out.empty());  // --quiet
   const Csv csv(vfix::test::read_text(out));
   const auto model = vfix::load_urdf_file(std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_robot.urdf", "tool_tip");
-  std::vector<std::string> required = {"cycle", "t", "phase", "status", "tip_x", "tip_y", "tip_z",
-                                       "axis_x", "axis_y", "axis_z", "solve_us", "res_target"};
+  std::vector<std::string> required = {"cycle", "t",      "phase",  "status", "tip_x",    "tip_y",
+                                       "tip_z", "axis_x", "axis_y", "axis_z", "solve_us", "res_target"};
   for (int k = 0; k < model.dof(); ++k) required.push_back("q_" + model.joint(k).name);
   for (const auto& c : required) {
     INFO(c);
@@ -188,8 +188,8 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
   const Vec3 standoff(0.0133435, -0.698, -0.0363342), normal(-0.173648178, 0, -0.984807753);
   const double slack = 2e-8;  // verification slack of the cycle (m)
   const std::set<std::string> with_port = {"insert", "pivot", "approach_vein", "hold", "withdraw"};
-  const std::map<std::string, double> sphere_limit = {{"pivot", 0.011 + 1e-5}, {"approach_vein", 0.0119 + 1e-5},
-                                                      {"hold", 0.0119 + 1e-5}};
+  const std::map<std::string, double> sphere_limit = {
+      {"pivot", 0.011 + 1e-5}, {"approach_vein", 0.0119 + 1e-5}, {"hold", 0.0119 + 1e-5}};
   const std::set<std::string> with_plane = {"approach_vein", "hold"};
   std::map<std::string, double> worst_port, worst_sphere, worst_plane;
   std::vector<Vec3> hold_tip, hold_tremor;
@@ -208,8 +208,7 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
     }
     if (sphere_limit.count(phase))
       worst_sphere[phase] = std::max(worst_sphere[phase], (tip - eye).norm() - sphere_limit.at(phase));
-    if (with_plane.count(phase))
-      worst_plane[phase] = std::max(worst_plane[phase], normal.dot(tip - standoff) - 1e-6);
+    if (with_plane.count(phase)) worst_plane[phase] = std::max(worst_plane[phase], normal.dot(tip - standoff) - 1e-6);
     if (phase == "hold") {
       CHECK(csv.cell(i, "status") == "ok");
       hold_tip.push_back(tip);
@@ -258,7 +257,8 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
 TEST_CASE("vfix run: the driver section: faults stop motion, stalls hold, drops are counted") {
   const std::string head = "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
                            "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\n";
-  const std::string phase = "phases:\n  - name: move\n    duration: 1.0\n    input: {kind: velocity, linear: [0.001, 0, 0]}\n";
+  const std::string phase =
+      "phases:\n  - name: move\n    duration: 1.0\n    input: {kind: velocity, linear: [0.001, 0, 0]}\n";
   auto run = [&](const std::string& name, const std::string& driver) {
     const auto yaml = vfix::test::temp_dir() / (name + ".yaml");
     const auto out = vfix::test::temp_dir() / (name + ".csv");
@@ -319,10 +319,11 @@ TEST_CASE("vfix run: a file input is replayed increment by increment") {
   }
   vfix::test::write_text(csv_in, text);
   const auto yaml = vfix::test::temp_dir() / "file_input.yaml";
-  vfix::test::write_text(yaml, "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
-                                   "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\n  q0: {j2: 0.3}\n"
-                                   "control:\n  solver: exact\n"
-                                   "phases:\n  - name: replay\n    duration: 0.4\n    input: {kind: file, path: increments.csv}\n");
+  vfix::test::write_text(
+      yaml, "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
+                "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\n  q0: {j2: 0.3}\n"
+                "control:\n  solver: exact\n"
+                "phases:\n  - name: replay\n    duration: 0.4\n    input: {kind: file, path: increments.csv}\n");
   const auto out = vfix::test::temp_dir() / "file_input.csv";
   const auto r = run_tool({"run", yaml.string(), "--out", out.string(), "--quiet"});
   INFO(r.err);
@@ -349,15 +350,16 @@ TEST_CASE("vfix run: a file input is replayed increment by increment") {
 
 TEST_CASE("vfix run: default labels name the residual columns; a label shared by phases is one column") {
   const auto yaml = vfix::test::temp_dir() / "labels.yaml";
-  vfix::test::write_text(yaml, "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
-                                   "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\n"
-                                   "phases:\n"
-                                   "  - name: a\n    duration: 0.005\n    fixtures:\n"
-                                   "      - {type: dot, point: [0, -0.699, -0.015], epsilon: 1.0e-4}\n"
-                                   "      - {type: dot, point: [0, -0.699, -0.0151], epsilon: 1.0e-3}\n"
-                                   "      - {type: line, point: [0, -0.699, 0], direction: [0, 0, 1], epsilon: 1.0e-4}\n"
-                                   "  - name: b\n    duration: 0.005\n    fixtures:\n"
-                                   "      - {type: line, point: [0, -0.699, 0], direction: [0, 0, 1], epsilon: 1.0e-4}\n");
+  vfix::test::write_text(yaml,
+                         "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
+                             "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\n"
+                             "phases:\n"
+                             "  - name: a\n    duration: 0.005\n    fixtures:\n"
+                             "      - {type: dot, point: [0, -0.699, -0.015], epsilon: 1.0e-4}\n"
+                             "      - {type: dot, point: [0, -0.699, -0.0151], epsilon: 1.0e-3}\n"
+                             "      - {type: line, point: [0, -0.699, 0], direction: [0, 0, 1], epsilon: 1.0e-4}\n"
+                             "  - name: b\n    duration: 0.005\n    fixtures:\n"
+                             "      - {type: line, point: [0, -0.699, 0], direction: [0, 0, 1], epsilon: 1.0e-4}\n");
   const auto out = vfix::test::temp_dir() / "labels.csv";
   const auto r = run_tool({"run", yaml.string(), "--out", out.string(), "--quiet"});
   INFO(r.err);
@@ -366,9 +368,10 @@ TEST_CASE("vfix run: default labels name the residual columns; a label shared by
   CHECK(csv.has("res_dot_0"));
   CHECK(csv.has("res_dot_1"));
   CHECK(csv.has("res_line"));
-  CHECK(std::count_if(csv.header.begin(), csv.header.end(), [](const std::string& h) { return h.rfind("res_", 0) == 0; }) == 3);
+  CHECK(std::count_if(csv.header.begin(), csv.header.end(),
+                      [](const std::string& h) { return h.rfind("res_", 0) == 0; }) == 3);
   REQUIRE(csv.rows.size() == 10);
-  CHECK(csv.cell(7, "res_dot_0").empty());   // phase b has no dots
-  CHECK(!csv.cell(7, "res_line").empty());   // the line continues
+  CHECK(csv.cell(7, "res_dot_0").empty());  // phase b has no dots
+  CHECK(!csv.cell(7, "res_line").empty());  // the line continues
   CHECK(csv.num(0, "res_dot_1") == Approx((csv.vec(0, "tip_") - Vec3(0, -0.699, -0.0151)).norm() - 1e-3).margin(1e-12));
 }

@@ -15,7 +15,8 @@ std::string urdf() { return std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_r
 std::string full_scenario() {
   return R"(vfix_scenario: 1
 robot:
-  urdf: )" + urdf() + R"(
+  urdf: )" +
+         urdf() + R"(
   base: base_link
   tip: tool_tip
   tool_axis: [0, 0, 2]
@@ -150,9 +151,9 @@ TEST_CASE("scenario parser: every value lands in its field") {
   CHECK(!q.input.tremor.has_value());
 
   // Defaults where keys are absent.
-  const vfix::Scenario m = vfix::parse_scenario("vfix_scenario: 1\nrobot: {urdf: " + urdf() +
-                                                    ", tip: tool_tip}\nphases: [{name: a, duration: 1}]\n",
-                                                "min.yaml", "/tmp");
+  const vfix::Scenario m = vfix::parse_scenario(
+      "vfix_scenario: 1\nrobot: {urdf: " + urdf() + ", tip: tool_tip}\nphases: [{name: a, duration: 1}]\n", "min.yaml",
+      "/tmp");
   CHECK(m.control.rate_hz == 1000);
   CHECK(m.control.solver == vfix::SolveMode::linear);
   CHECK(m.control.orientation_weight == 0.01);
@@ -190,9 +191,15 @@ TEST_CASE("scenario parser: seeded mutations are parsed or refused with a Scenar
     for (int e = 0; e < edits; ++e) {
       const std::size_t at = rng() % text.size();
       switch (rng() % 3) {
-        case 0: text[at] = alphabet[rng() % alphabet.size()]; break;                 // replace
-        case 1: text.erase(at, 1 + rng() % 8); break;                                // delete
-        default: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;       // insert
+        case 0:
+          text[at] = alphabet[rng() % alphabet.size()];
+          break;  // replace
+        case 1:
+          text.erase(at, 1 + rng() % 8);
+          break;  // delete
+        default:
+          text.insert(at, 1, alphabet[rng() % alphabet.size()]);
+          break;  // insert
       }
     }
     try {
@@ -212,10 +219,11 @@ TEST_CASE("scenario parser: seeded mutations are parsed or refused with a Scenar
 }
 
 TEST_CASE("scenario: control.solver takes the C++ names and the first spellings as aliases") {
-  const std::pair<const char*, vfix::SolveMode> names[] = {
-      {"linear", vfix::SolveMode::linear}, {"qp", vfix::SolveMode::linear},
-      {"nonlinear", vfix::SolveMode::nonlinear}, {"nlopt", vfix::SolveMode::nonlinear},
-      {"exact", vfix::SolveMode::exact}};
+  const std::pair<const char*, vfix::SolveMode> names[] = {{"linear", vfix::SolveMode::linear},
+                                                           {"qp", vfix::SolveMode::linear},
+                                                           {"nonlinear", vfix::SolveMode::nonlinear},
+                                                           {"nlopt", vfix::SolveMode::nonlinear},
+                                                           {"exact", vfix::SolveMode::exact}};
   for (const auto& [name, mode] : names) {
     INFO(name);
     const vfix::Scenario s = vfix::parse_scenario("vfix_scenario: 1\nrobot: {urdf: " + urdf() +

@@ -47,8 +47,10 @@ TEST_CASE("run_scenario: the table and the CSV hold the same trajectory; the rep
     for (std::size_t c = 0, t = 0; c < header.size(); ++c) {
       if (header[c] == "phase" || header[c] == "status" || header[c] == "conflict") continue;
       const double v = table.columns[t++][r];
-      if (std::isnan(v)) CHECK(row[c].empty());
-      else CHECK(std::stod(row[c]) == v);  // shortest round-trip text
+      if (std::isnan(v))
+        CHECK(row[c].empty());
+      else
+        CHECK(std::stod(row[c]) == v);  // shortest round-trip text
     }
   }
   // The phase summaries from the trajectory: largest residual and status counts.
@@ -57,7 +59,8 @@ TEST_CASE("run_scenario: the table and the CSV hold the same trajectory; the rep
     for (const auto& f : phase.fixtures) {
       const auto& col = table.column("res_" + f.label);
       double largest = -INFINITY;
-      for (std::size_t r = first; r < first + static_cast<std::size_t>(phase.cycles); ++r) largest = std::max(largest, col[r]);
+      for (std::size_t r = first; r < first + static_cast<std::size_t>(phase.cycles); ++r)
+        largest = std::max(largest, col[r]);
       CHECK(largest == f.max_residual);
       CHECK(col[first + static_cast<std::size_t>(phase.cycles) - 1] == f.final_residual);
     }

@@ -54,13 +54,13 @@ RobotModel two_joint_robot() {
 
 TrajectoryTable table(std::size_t n) {
   TrajectoryTable t;
-  t.names = {"cycle", "tip_x", "tip_y", "tip_z", "axis_x", "axis_y", "axis_z", "solve_us", "cycle_us",
-             "qp_iterations", "in_dx", "in_dy", "in_dz", "q_j1", "res_guide", "q_" + hostile};
+  t.names = {"cycle",    "tip_x",         "tip_y", "tip_z", "axis_x", "axis_y", "axis_z",    "solve_us",
+             "cycle_us", "qp_iterations", "in_dx", "in_dy", "in_dz",  "q_j1",   "res_guide", "q_" + hostile};
   t.columns.assign(t.names.size(), std::vector<double>(n, 0.0));
   for (std::size_t k = 0; k < n; ++k) {
     t.columns[0][k] = static_cast<double>(k);
     t.columns[1][k] = 0.7 + 1e-6 * static_cast<double>(k);  // tip_x: µm steps at 0.7 m
-    t.columns[14][k] = k == 37 ? 5e-6 : -1e-6;               // one violated cycle
+    t.columns[14][k] = k == 37 ? 5e-6 : -1e-6;              // one violated cycle
     t.phase.push_back("p");
     t.status.push_back(k >= 50 && k < 60 ? "infeasible" : "ok");
   }
@@ -95,8 +95,13 @@ TEST_CASE("trajectory CSV read back: quoted names, empty residuals, bad cells na
 }
 
 TEST_CASE("base64: the RFC 4648 test vectors") {
-  const std::pair<const char*, const char*> vectors[] = {{"", ""}, {"f", "Zg=="}, {"fo", "Zm8="}, {"foo", "Zm9v"},
-                                                        {"foob", "Zm9vYg=="}, {"fooba", "Zm9vYmE="}, {"foobar", "Zm9vYmFy"}};
+  const std::pair<const char*, const char*> vectors[] = {{"", ""},
+                                                         {"f", "Zg=="},
+                                                         {"fo", "Zm8="},
+                                                         {"foo", "Zm9v"},
+                                                         {"foob", "Zm9vYg=="},
+                                                         {"fooba", "Zm9vYmE="},
+                                                         {"foobar", "Zm9vYmFy"}};
   for (const auto& [in, out] : vectors) CHECK(viewer_detail::base64(in) == out);
 }
 
@@ -105,7 +110,7 @@ TEST_CASE("kept cycles: every stride-th, each status change, the last; worst val
   const auto kept = viewer_detail::kept_rows(t, 40);
   CHECK(kept == std::vector<std::size_t>{0, 40, 50, 60, 80, 99});
   const auto worst = viewer_detail::decimate(t.column("res_guide"), kept, true);
-  CHECK(worst[0] == 5e-6);   // cycle 37 lies in the row of cycle 0 (0 … 39)
+  CHECK(worst[0] == 5e-6);  // cycle 37 lies in the row of cycle 0 (0 … 39)
   CHECK(worst[1] == -1e-6);
   const auto sample = viewer_detail::decimate(t.column("tip_x"), kept, false);
   CHECK(sample[2] == t.column("tip_x")[50]);

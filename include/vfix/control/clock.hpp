@@ -26,8 +26,8 @@ class SteadyClock final : public Clock {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - origin_).count();
   }
   void sleep_until(double t) noexcept override {
-    const auto target = origin_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                      std::chrono::duration<double>(t));
+    const auto target =
+        origin_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t));
     std::this_thread::sleep_until(target);
   }
 

@@ -67,8 +67,7 @@ namespace vfix {
 
 /// What the controller needs from a cycle of Eq. (1): CycleSolver, or a test double.
 template <class C>
-concept CycleLike = requires(C& c, const C& cc, const Eigen::Ref<const VecX>& q,
-                             const OperatorInput& in) {
+concept CycleLike = requires(C& c, const C& cc, const Eigen::Ref<const VecX>& q, const OperatorInput& in) {
   { c.step(q, in) } -> std::same_as<const CycleResult&>;
   requires noexcept(c.step(q, in));
   { cc.last_problem() } -> std::same_as<const QpProblem&>;
@@ -85,26 +84,26 @@ struct JointLimits {
 };
 
 struct ControllerSettings {
-  double period_s = 1e-3;          ///< cycle period [s], > 0; must equal the cycle's dt
-  double input_timeout_s = 0.03;   ///< operator watchdog: older input → hold [s], > 0 (dVRK: 30 ms)
-  double state_timeout_s = 0.03;   ///< driver watchdog: no fresh sample for longer → hold [s], > 0
-  double velocity_scale = 1.0;     ///< increment check uses scale·q̇_max·period, in (0, 1]
-  double limit_tolerance = 1e-9;   ///< slack of the position and increment checks [m or rad], ≥ 0
-  int dump_capacity = 1;           ///< failing cycles whose QP is kept (the first ones), ≥ 0
-  int timing_capacity = 0;         ///< cycle/solve-time samples kept for statistics, ≥ 0
+  double period_s = 1e-3;         ///< cycle period [s], > 0; must equal the cycle's dt
+  double input_timeout_s = 0.03;  ///< operator watchdog: older input → hold [s], > 0 (dVRK: 30 ms)
+  double state_timeout_s = 0.03;  ///< driver watchdog: no fresh sample for longer → hold [s], > 0
+  double velocity_scale = 1.0;    ///< increment check uses scale·q̇_max·period, in (0, 1]
+  double limit_tolerance = 1e-9;  ///< slack of the position and increment checks [m or rad], ≥ 0
+  int dump_capacity = 1;          ///< failing cycles whose QP is kept (the first ones), ≥ 0
+  int timing_capacity = 0;        ///< cycle/solve-time samples kept for statistics, ≥ 0
 };
 
 /// A failing cycle, captured in the real-time path into preallocated storage; written out
 /// (e.g. as JSON with solvers/qp_json.hpp) after the run.
 struct FailureDump {
   std::int64_t cycle = -1;
-  double time_s = 0.0;                       ///< controller clock [s]
+  double time_s = 0.0;  ///< controller clock [s]
   CycleStatus status = CycleStatus::not_run;
-  VecX q;                                    ///< measured position the cycle ran at
+  VecX q;  ///< measured position the cycle ran at
   OperatorInput input;
-  QpProblem problem;                         ///< the cycle's last_problem() (leading n/m/p)
-  bool complete = true;                      ///< false if the QP did not fit the slot
-  QpStatus qp_status = QpStatus::not_run;    ///< outcome of the cycle's last QP solve
+  QpProblem problem;                       ///< the cycle's last_problem() (leading n/m/p)
+  bool complete = true;                    ///< false if the QP did not fit the slot
+  QpStatus qp_status = QpStatus::not_run;  ///< outcome of the cycle's last QP solve
   /// Fixture indices of the conflict the cycle named (CycleResult::conflicting), at most
   /// kMaxConflicting of them (storage reserved at setup).
   std::vector<int> conflicting;
@@ -115,8 +114,8 @@ struct FailureDump {
 /// false (and copies nothing) if `dst` is too small.
 inline bool copy_qp_into(const QpProblem& src, QpProblem& dst) noexcept {
   const int n = src.n, m = src.m, p = src.p;
-  if (n > dst.max_vars() || m > dst.max_rows() || p > dst.max_eq() || n > src.max_vars() ||
-      m > src.max_rows() || p > src.max_eq() || n < 0 || m < 0 || p < 0)
+  if (n > dst.max_vars() || m > dst.max_rows() || p > dst.max_eq() || n > src.max_vars() || m > src.max_rows() ||
+      p > src.max_eq() || n < 0 || m < 0 || p < 0)
     return false;
   dst.n = n;
   dst.m = m;
@@ -142,9 +141,11 @@ class BasicController {
   BasicController(HardwareDriver& driver, Clock& clock, Cycle& cycle, JointLimits limits,
                   ControllerSettings settings = {});
   /// Setup with the limits of the cycle's robot model (CycleSolver::model()).
-  BasicController(HardwareDriver& driver, Clock& clock, Cycle& cycle, ControllerSettings settings = {})
-    requires requires(const Cycle& c) { { c.model() } -> std::convertible_to<const RobotModel&>; }
-      : BasicController(driver, clock, cycle, JointLimits::from(cycle.model()), settings) {}
+  BasicController(HardwareDriver& driver, Clock& clock, Cycle& cycle, ControllerSettings settings = {}) requires
+      requires(const Cycle& c) {
+    { c.model() } -> std::convertible_to<const RobotModel&>;
+  } : BasicController(driver, clock, cycle, JointLimits::from(cycle.model()), settings) {
+  }
 
   /// Not real-time: brings the driver to active (configure, activate as needed) and starts the
   /// cycle grid at the clock's now. @throws std::runtime_error if the driver refuses.

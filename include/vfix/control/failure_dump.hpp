@@ -26,7 +26,6 @@ void write_failure_dump(const std::string& path, const FailureDump& dump);
 
 /// Writes every dump to "<prefix><cycle>.json" and returns the paths written.
 /// @throws std::invalid_argument if a file cannot be written.
-std::vector<std::string> write_failure_dumps(const std::string& prefix,
-                                             std::span<const FailureDump> dumps);
+std::vector<std::string> write_failure_dumps(const std::string& prefix, std::span<const FailureDump> dumps);
 
 }  // namespace vfix

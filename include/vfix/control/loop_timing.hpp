@@ -20,8 +20,10 @@ class LoopTiming {
   /// Real-time: the cycle due at `target` woke at `woke` [s]; returns its latency [s].
   double wake(double target, double woke) noexcept {
     const double latency = woke - target;
-    if (wakeups_ == 0) first_wake_ = woke;
-    else period_.push(woke - last_wake_);
+    if (wakeups_ == 0)
+      first_wake_ = woke;
+    else
+      period_.push(woke - last_wake_);
     last_wake_ = woke;
     latency_.push(latency);
     max_latency_ = std::max(max_latency_, latency);

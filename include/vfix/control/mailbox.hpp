@@ -70,9 +70,9 @@ class Mailbox {
   };
   std::array<Slot, 3> slots_;
   alignas(64) std::atomic<unsigned> middle_{1};
-  alignas(64) unsigned back_ = 0;  // producer only
-  std::uint64_t posted_ = 0;       // producer only
-  alignas(64) unsigned front_ = 2; // consumer only
+  alignas(64) unsigned back_ = 0;   // producer only
+  std::uint64_t posted_ = 0;        // producer only
+  alignas(64) unsigned front_ = 2;  // consumer only
 };
 
 }  // namespace vfix

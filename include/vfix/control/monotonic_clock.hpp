@@ -24,8 +24,7 @@ class MonotonicClock final : public Clock {
   double now() noexcept override {
     timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
-    return static_cast<double>(t.tv_sec - origin_.tv_sec) +
-           1e-9 * static_cast<double>(t.tv_nsec - origin_.tv_nsec);
+    return static_cast<double>(t.tv_sec - origin_.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec - origin_.tv_nsec);
   }
 
   /// Real-time, thread-safe: absolute sleep until now() ≥ t [s] (resumed after a signal).

@@ -36,11 +36,16 @@ enum class InputKind { hold, velocity, toward, circle, file };
 /// "hold", "velocity", "toward", "circle", "file".
 constexpr std::string_view to_string(InputKind k) noexcept {
   switch (k) {
-    case InputKind::hold: return "hold";
-    case InputKind::velocity: return "velocity";
-    case InputKind::toward: return "toward";
-    case InputKind::circle: return "circle";
-    case InputKind::file: return "file";
+    case InputKind::hold:
+      return "hold";
+    case InputKind::velocity:
+      return "velocity";
+    case InputKind::toward:
+      return "toward";
+    case InputKind::circle:
+      return "circle";
+    case InputKind::file:
+      return "file";
   }
   return "unknown";
 }
@@ -48,15 +53,15 @@ constexpr std::string_view to_string(InputKind k) noexcept {
 /// What the operator does during one phase. Only the fields of `kind` are used.
 struct InputSettings {
   InputKind kind = InputKind::hold;
-  Vec3 linear = Vec3::Zero();    ///< velocity: tip velocity v [m/s], base frame
-  Vec3 angular = Vec3::Zero();   ///< velocity: angular velocity ω [rad/s], base frame
-  Vec3 target = Vec3::Zero();    ///< toward: goal g of the tip [m]
-  double speed = 0.0;            ///< toward: tip speed [m/s], > 0
-  Vec3 center = Vec3::Zero();    ///< circle: centre c [m]
-  Vec3 normal = Vec3::UnitZ();   ///< circle: normal of its plane (non-zero; normalized)
-  double radius = 0.0;           ///< circle: radius r [m], > 0
-  double period = 0.0;           ///< circle: time per turn [s], > 0
-  Matrix6X increments;           ///< file: one column per cycle, [dx dy dz rx ry rz] [m, rad]
+  Vec3 linear = Vec3::Zero();            ///< velocity: tip velocity v [m/s], base frame
+  Vec3 angular = Vec3::Zero();           ///< velocity: angular velocity ω [rad/s], base frame
+  Vec3 target = Vec3::Zero();            ///< toward: goal g of the tip [m]
+  double speed = 0.0;                    ///< toward: tip speed [m/s], > 0
+  Vec3 center = Vec3::Zero();            ///< circle: centre c [m]
+  Vec3 normal = Vec3::UnitZ();           ///< circle: normal of its plane (non-zero; normalized)
+  double radius = 0.0;                   ///< circle: radius r [m], > 0
+  double period = 0.0;                   ///< circle: time per turn [s], > 0
+  Matrix6X increments;                   ///< file: one column per cycle, [dx dy dz rx ry rz] [m, rad]
   std::optional<TremorSettings> tremor;  ///< added tremor; none when empty
 };
 
@@ -66,14 +71,14 @@ class OperatorInputGenerator {
   /// Setup: validates the settings for their kind.
   /// @param dt control period [s], > 0.
   /// @throws std::invalid_argument naming the field that is wrong.
-  OperatorInputGenerator(InputSettings settings, double dt)
-      : settings_(std::move(settings)), dt_(dt) {
+  OperatorInputGenerator(InputSettings settings, double dt) : settings_(std::move(settings)), dt_(dt) {
     auto fail = [](const std::string& what) { throw std::invalid_argument("input: " + what); };
     if (!(std::isfinite(dt) && dt > 0.0)) fail("the control period must be positive");
     const InputSettings& s = settings_;
     auto finite3 = [](const Vec3& v) { return v.allFinite(); };
     switch (s.kind) {
-      case InputKind::hold: break;
+      case InputKind::hold:
+        break;
       case InputKind::velocity:
         if (!finite3(s.linear)) fail("linear: expected a finite vector [m/s]");
         if (!finite3(s.angular)) fail("angular: expected a finite vector [rad/s]");
@@ -121,7 +126,8 @@ class OperatorInputGenerator {
     OperatorInput in;
     const InputSettings& p = settings_;
     switch (p.kind) {
-      case InputKind::hold: break;
+      case InputKind::hold:
+        break;
       case InputKind::velocity:
         in.linear = p.linear * dt_;
         in.angular = p.angular * dt_;

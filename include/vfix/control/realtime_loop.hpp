@@ -38,11 +38,11 @@
 namespace vfix {
 
 struct RealtimeSettings {
-  int priority = 0;                        ///< SCHED_FIFO priority in [1, 99]; 0: normal scheduling
-  bool lock_memory = false;                ///< mlockall(MCL_CURRENT | MCL_FUTURE) before the first cycle
-  std::size_t sample_capacity = 100'000;   ///< cycles whose timings are kept for the statistics
-  std::size_t telemetry_capacity = 4096;   ///< telemetry ring slots (rounded up to a power of two)
-  std::int64_t max_cycles = 0;             ///< stop by itself after this many cycles; 0: until stop()
+  int priority = 0;                       ///< SCHED_FIFO priority in [1, 99]; 0: normal scheduling
+  bool lock_memory = false;               ///< mlockall(MCL_CURRENT | MCL_FUTURE) before the first cycle
+  std::size_t sample_capacity = 100'000;  ///< cycles whose timings are kept for the statistics
+  std::size_t telemetry_capacity = 4096;  ///< telemetry ring slots (rounded up to a power of two)
+  std::int64_t max_cycles = 0;            ///< stop by itself after this many cycles; 0: until stop()
 };
 
 /// What the control thread obtained of RealtimeSettings (filled before the first cycle).
@@ -56,7 +56,7 @@ struct SchedulingReport {
 /// One cycle as the logger thread sees it (copied into the ring; no pointers into the loop).
 struct LoopSample {
   std::int64_t cycle = -1;
-  double time_s = 0.0;            ///< cycle start on the loop's clock [s]
+  double time_s = 0.0;  ///< cycle start on the loop's clock [s]
   ControlStatus status = ControlStatus::not_run;
   bool wrote = false;
   bool stale_input = false;

@@ -26,8 +26,7 @@ class SpscRing {
   /// @throws std::invalid_argument if capacity is 0 or above 2^32.
   explicit SpscRing(std::size_t capacity, const T& prototype = T{}) {
     if (capacity == 0 || capacity > (std::size_t{1} << 32))
-      throw std::invalid_argument("spsc ring: expected a capacity in [1, 2^32], got " +
-                                  std::to_string(capacity));
+      throw std::invalid_argument("spsc ring: expected a capacity in [1, 2^32], got " + std::to_string(capacity));
     std::size_t size = 1;
     while (size < capacity) size <<= 1;
     mask_ = size - 1;

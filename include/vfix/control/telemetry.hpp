@@ -40,22 +40,22 @@ ControlStatus to_control_status(CycleStatus s) noexcept;
 /// One cycle, filled by the controller in place (storage sized at setup; valid until the next
 /// cycle).
 struct CycleTelemetry {
-  std::int64_t cycle = -1;        ///< index from 0
-  double time_s = 0.0;            ///< controller clock at the start of the cycle [s]
+  std::int64_t cycle = -1;  ///< index from 0
+  double time_s = 0.0;      ///< controller clock at the start of the cycle [s]
   ControlStatus status = ControlStatus::not_run;
   CycleStatus cycle_status = CycleStatus::not_run;  ///< what the cycle reported (not_run if not solved)
-  bool wrote = false;             ///< a command was written this cycle
-  bool fresh_state = false;       ///< read() returned a new sample
-  bool stale_state = false;       ///< driver watchdog fired
-  bool stale_input = false;       ///< operator-input watchdog fired
-  bool deadline_missed = false;   ///< the cycle ended after its start + period
+  bool wrote = false;                               ///< a command was written this cycle
+  bool fresh_state = false;                         ///< read() returned a new sample
+  bool stale_state = false;                         ///< driver watchdog fired
+  bool stale_input = false;                         ///< operator-input watchdog fired
+  bool deadline_missed = false;                     ///< the cycle ended after its start + period
   DriverReturn read_return = DriverReturn::ok;
   DriverReturn write_return = DriverReturn::ok;  ///< ok when nothing was written
-  double solve_time_s = 0.0;      ///< solver only (from the cycle) [s]
-  double cycle_time_s = 0.0;      ///< whole cycle: read, solve, checks, write (steady clock) [s]
+  double solve_time_s = 0.0;                     ///< solver only (from the cycle) [s]
+  double cycle_time_s = 0.0;                     ///< whole cycle: read, solve, checks, write (steady clock) [s]
   int qp_iterations = 0;
-  VecX measured;                  ///< latest valid measured position [m or rad], size dof
-  VecX command;                   ///< the set-point written, else the last one written (NaN if none)
+  VecX measured;  ///< latest valid measured position [m or rad], size dof
+  VecX command;   ///< the set-point written, else the last one written (NaN if none)
   /// The cycle's result when the cycle solver ran this cycle, else null.
   const CycleResult* result = nullptr;
 
@@ -67,20 +67,20 @@ struct CycleTelemetry {
 
 /// Running totals since start(); nothing lost without being counted.
 struct ControllerCounters {
-  std::int64_t cycles = 0;            ///< cycles run
-  std::int64_t writes = 0;            ///< commands written (motion and hold)
-  std::int64_t motion = 0;            ///< cycles with status ok
-  std::int64_t holds = 0;             ///< cycles that wrote a hold set-point
-  std::int64_t silent = 0;            ///< cycles that wrote nothing (fault, inactive, no reference)
-  std::int64_t stale_input = 0;       ///< cycles with the input watchdog fired
-  std::int64_t stale_state = 0;       ///< cycles with the driver watchdog fired
-  std::int64_t rejected = 0;          ///< commands refused by the controller's check
-  std::int64_t failures = 0;          ///< infeasible / verification_failed / solver_failure cycles
-  std::int64_t failures_dumped = 0;   ///< of those, QPs copied into a dump slot
-  std::int64_t read_errors = 0;       ///< read() returned error or deactivate
-  std::int64_t write_errors = 0;      ///< write() returned error or deactivate
-  std::int64_t deadline_misses = 0;   ///< cycles that ended after start + period
-  std::int64_t reactivations = 0;     ///< successful reactivate() calls
+  std::int64_t cycles = 0;           ///< cycles run
+  std::int64_t writes = 0;           ///< commands written (motion and hold)
+  std::int64_t motion = 0;           ///< cycles with status ok
+  std::int64_t holds = 0;            ///< cycles that wrote a hold set-point
+  std::int64_t silent = 0;           ///< cycles that wrote nothing (fault, inactive, no reference)
+  std::int64_t stale_input = 0;      ///< cycles with the input watchdog fired
+  std::int64_t stale_state = 0;      ///< cycles with the driver watchdog fired
+  std::int64_t rejected = 0;         ///< commands refused by the controller's check
+  std::int64_t failures = 0;         ///< infeasible / verification_failed / solver_failure cycles
+  std::int64_t failures_dumped = 0;  ///< of those, QPs copied into a dump slot
+  std::int64_t read_errors = 0;      ///< read() returned error or deactivate
+  std::int64_t write_errors = 0;     ///< write() returned error or deactivate
+  std::int64_t deadline_misses = 0;  ///< cycles that ended after start + period
+  std::int64_t reactivations = 0;    ///< successful reactivate() calls
 };
 
 /// Cycle-time (or solve-time) statistics. Percentiles by the nearest-rank method: the p-th
@@ -89,7 +89,7 @@ struct TimingStats {
   std::size_t count = 0;
   double median = 0.0;
   double p99 = 0.0;
-  double p999 = 0.0;   ///< p99.9
+  double p999 = 0.0;  ///< p99.9
   double max = 0.0;
   double mean = 0.0;
 };
@@ -106,10 +106,15 @@ class SampleRecorder {
   void reserve(std::size_t capacity) { samples_.reserve(capacity); }
   /// Real-time.
   void push(double v) noexcept {
-    if (samples_.size() < samples_.capacity()) samples_.push_back(v);
-    else ++dropped_;
+    if (samples_.size() < samples_.capacity())
+      samples_.push_back(v);
+    else
+      ++dropped_;
   }
-  void clear() noexcept { samples_.clear(); dropped_ = 0; }
+  void clear() noexcept {
+    samples_.clear();
+    dropped_ = 0;
+  }
   std::span<const double> samples() const noexcept { return samples_; }
   std::size_t dropped() const noexcept { return dropped_; }
   TimingStats stats() const { return timing_stats(samples_); }

@@ -48,9 +48,7 @@ class GaussianRng {
     return result;
   }
   /// Uniform in (0, 1). Real-time.
-  double uniform() noexcept {
-    return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53;
-  }
+  double uniform() noexcept { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
   /// Standard normal sample. Real-time.
   double normal() noexcept {
     if (has_spare_) {
@@ -79,10 +77,10 @@ class GaussianRng {
 
 /// Parameters of the simulated tremor.
 struct TremorSettings {
-  double amplitude = 0.0;    ///< RMS of the 3-D displacement magnitude [m]; 0: no tremor
-  double frequency = 10.0;   ///< centre (peak) frequency f₀ [Hz]; 0 < f₀ < rate/2
-  double bandwidth = 0.0;    ///< −3 dB bandwidth [Hz]; ≤ 0: f₀/2 (Q = 2)
-  std::uint64_t seed = 1;    ///< random seed; the same seed gives the same tremor
+  double amplitude = 0.0;   ///< RMS of the 3-D displacement magnitude [m]; 0: no tremor
+  double frequency = 10.0;  ///< centre (peak) frequency f₀ [Hz]; 0 < f₀ < rate/2
+  double bandwidth = 0.0;   ///< −3 dB bandwidth [Hz]; ≤ 0: f₀/2 (Q = 2)
+  std::uint64_t seed = 1;   ///< random seed; the same seed gives the same tremor
 };
 
 /// Generates the tremor displacement p_k, one sample per control cycle.
@@ -92,18 +90,15 @@ class TremorGenerator {
   /// @param dt control period [s].
   /// @throws std::invalid_argument on a negative or non-finite amplitude, a frequency outside
   ///         (0, 1/(2 dt)), or a bandwidth that is not finite.
-  TremorGenerator(const TremorSettings& settings, double dt)
-      : settings_(settings), rng_(settings.seed) {
+  TremorGenerator(const TremorSettings& settings, double dt) : settings_(settings), rng_(settings.seed) {
     const double nyquist = 0.5 / dt;
     auto fail = [](const std::string& what) { throw std::invalid_argument("tremor: " + what); };
     if (!(std::isfinite(dt) && dt > 0.0)) fail("the control period must be positive");
     if (!(std::isfinite(settings.amplitude) && settings.amplitude >= 0.0))
       fail("amplitude must be a non-negative RMS in metres");
-    if (!(std::isfinite(settings.frequency) && settings.frequency > 0.0 &&
-          settings.frequency < nyquist)) {
+    if (!(std::isfinite(settings.frequency) && settings.frequency > 0.0 && settings.frequency < nyquist)) {
       std::ostringstream os;
-      os << "frequency must be in (0, " << nyquist << ") Hz (below half the control rate), got "
-         << settings.frequency;
+      os << "frequency must be in (0, " << nyquist << ") Hz (below half the control rate), got " << settings.frequency;
       fail(os.str());
     }
     if (!std::isfinite(settings.bandwidth)) fail("bandwidth must be finite");

@@ -59,8 +59,8 @@ struct JointState {
 /// computes them as the MEASURED state + Δq of the cycle (or a hold set-point), so a lost
 /// command cannot accumulate into a drift, and re-activation needs no increment history.
 struct JointCommand {
-  VecX position;          ///< position set-points [m or rad], size dof
-  double timestamp = 0.0; ///< controller clock when the command was computed [s]
+  VecX position;           ///< position set-points [m or rad], size dof
+  double timestamp = 0.0;  ///< controller clock when the command was computed [s]
 
   JointCommand() = default;
   explicit JointCommand(int dof) : position(VecX::Zero(dof)) {}

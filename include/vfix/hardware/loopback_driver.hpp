@@ -41,24 +41,24 @@ std::string_view to_string(FaultKind k) noexcept;
 
 /// One scheduled fault.
 struct FaultEvent {
-  double at = 0.0;        ///< time [s] (clock of read()/the command timestamp) from which it fires
+  double at = 0.0;  ///< time [s] (clock of read()/the command timestamp) from which it fires
   FaultKind kind = FaultKind::drop;
   double duration = 0.0;  ///< stall length [s]; ignored for other kinds
 };
 
 struct LoopbackSettings {
-  int latency_cycles = 0;       ///< L: a command takes effect L cycles later [cycles], ≥ 0
-  double lag_s = 0.0;           ///< τ: first-order lag time constant [s], ≥ 0 (0: none)
-  double quantization = 0.0;    ///< encoder resolution [m or rad], ≥ 0 (0: none)
-  double noise = 0.0;           ///< σ: encoder noise standard deviation [m or rad], ≥ 0
-  std::uint64_t seed = 1;       ///< seeds the noise and the random faults
+  int latency_cycles = 0;          ///< L: a command takes effect L cycles later [cycles], ≥ 0
+  double lag_s = 0.0;              ///< τ: first-order lag time constant [s], ≥ 0 (0: none)
+  double quantization = 0.0;       ///< encoder resolution [m or rad], ≥ 0 (0: none)
+  double noise = 0.0;              ///< σ: encoder noise standard deviation [m or rad], ≥ 0
+  std::uint64_t seed = 1;          ///< seeds the noise and the random faults
   std::vector<FaultEvent> faults;  ///< scheduled faults (any order)
   double read_error_rate = 0.0;    ///< probability per read() of a random read_error, in [0, 1]
   double write_error_rate = 0.0;   ///< probability per write() of a random write_error
   double drop_rate = 0.0;          ///< probability per write() of a random drop
   double stall_rate = 0.0;         ///< probability per read() that a random stall begins
   double stall_duration_s = 0.01;  ///< length of a random stall [s], > 0 when stall_rate > 0
-  int record_capacity = 0;      ///< cycles recorded (preallocated); later cycles are counted only
+  int record_capacity = 0;         ///< cycles recorded (preallocated); later cycles are counted only
 };
 
 /// What the driver saw and did, one column / entry per cycle (per read()). Storage is reserved
@@ -66,22 +66,22 @@ struct LoopbackSettings {
 struct LoopbackRecording {
   /// Bits of `events`.
   enum Event : std::uint8_t {
-    wrote = 1,           ///< write() was called in this cycle
-    applied = 2,         ///< the command reached the joints (not dropped / lost / refused)
-    dropped = 4,         ///< drop fault
-    stalled = 8,         ///< read during a stall (stale sample); commands in it are lost
-    read_failed = 16,    ///< read() returned error or deactivate
-    write_failed = 32    ///< write() returned error
+    wrote = 1,         ///< write() was called in this cycle
+    applied = 2,       ///< the command reached the joints (not dropped / lost / refused)
+    dropped = 4,       ///< drop fault
+    stalled = 8,       ///< read during a stall (stale sample); commands in it are lost
+    read_failed = 16,  ///< read() returned error or deactivate
+    write_failed = 32  ///< write() returned error
   };
-  int size = 0;                       ///< cycles recorded
-  std::vector<double> time;           ///< time passed to read() [s]
-  std::vector<double> stamp;          ///< timestamp returned by read() [s]
+  int size = 0;               ///< cycles recorded
+  std::vector<double> time;   ///< time passed to read() [s]
+  std::vector<double> stamp;  ///< timestamp returned by read() [s]
   std::vector<DriverReturn> read_return;
   std::vector<DriverReturn> write_return;  ///< ok when no write() happened in the cycle
-  std::vector<std::uint8_t> events;   ///< Event bits
-  MatX measured;                      ///< dof × capacity: what read() returned
-  MatX actual;                        ///< dof × capacity: true joint position after the advance
-  MatX command;                       ///< dof × capacity: what write() received (NaN if none)
+  std::vector<std::uint8_t> events;        ///< Event bits
+  MatX measured;                           ///< dof × capacity: what read() returned
+  MatX actual;                             ///< dof × capacity: true joint position after the advance
+  MatX command;                            ///< dof × capacity: what write() received (NaN if none)
 
   /// Setup: reserve `capacity` cycles of `dof` joints (allocates), size = 0.
   void reserve(int dof, int capacity);
@@ -142,21 +142,21 @@ class LoopbackDriver final : public HardwareDriver {
   DriverReturn replay_write(const JointCommand& command) noexcept;
 
   LoopbackSettings settings_;
-  std::vector<FaultEvent> schedule_;   // sorted by time
-  std::vector<char> fired_;            // one per schedule_ entry
+  std::vector<FaultEvent> schedule_;  // sorted by time
+  std::vector<char> fired_;           // one per schedule_ entry
   std::mt19937_64 rng_;
   std::normal_distribution<double> gauss_{0.0, 1.0};
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 
-  VecX x_, r_;              // true position, active set-point
+  VecX x_, r_;  // true position, active set-point
   bool have_setpoint_ = false;
-  MatX pending_;            // dof × (L+1) ring of commands by cycle
+  MatX pending_;                           // dof × (L+1) ring of commands by cycle
   std::vector<std::int64_t> pending_tag_;  // cycle of each ring slot, −1 if empty/lost
   VecX last_measured_;
   double last_stamp_ = -std::numeric_limits<double>::infinity();
   double last_time_ = std::numeric_limits<double>::quiet_NaN();
   double stall_until_ = -std::numeric_limits<double>::infinity();
-  std::int64_t cycles_ = 0;   // read() calls; the current cycle is cycles_ − 1
+  std::int64_t cycles_ = 0;  // read() calls; the current cycle is cycles_ − 1
   std::int64_t writes_ = 0, applied_ = 0, dropped_ = 0, stalled_cmds_ = 0;
   std::int64_t read_errors_ = 0, write_errors_ = 0, stall_cycles_ = 0, superseded_ = 0;
   bool in_cycle_stall_ = false;  // the current cycle's read was stale

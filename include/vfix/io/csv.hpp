@@ -33,10 +33,10 @@ class CsvWriter {
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
 
-  void text(std::string_view s);     ///< quoted when needed
-  void number(double v);             ///< shortest round-trip form
+  void text(std::string_view s);  ///< quoted when needed
+  void number(double v);          ///< shortest round-trip form
   void integer(long long v);
-  void empty();                      ///< an empty cell
+  void empty();  ///< an empty cell
   void end_row();
   /// Flushes and closes. @throws std::runtime_error "error writing '<path>'".
   void close();

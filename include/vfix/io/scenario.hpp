@@ -46,21 +46,21 @@ std::string_view to_string(FixtureType t) noexcept;
 /// `type` are meaningful; directions are already normalized.
 struct FixtureSpec {
   FixtureType type = FixtureType::dot;
-  std::string key_path;            ///< e.g. "phases[1].fixtures[0]", for error messages
-  Vec3 point = Vec3::Zero();       ///< dot, line, plane: a point; port_rcm: the port [m]
-  Vec3 direction = Vec3::UnitZ();  ///< direction, line, spin (unit)
-  Vec3 normal = Vec3::UnitZ();     ///< plane (unit; points to the forbidden side for below)
-  PlaneSide side = PlaneSide::below;  ///< plane
-  Vec3 center = Vec3::Zero();      ///< sphere [m]
-  double radius = 0.0;             ///< sphere R [m]
+  std::string key_path;                  ///< e.g. "phases[1].fixtures[0]", for error messages
+  Vec3 point = Vec3::Zero();             ///< dot, line, plane: a point; port_rcm: the port [m]
+  Vec3 direction = Vec3::UnitZ();        ///< direction, line, spin (unit)
+  Vec3 normal = Vec3::UnitZ();           ///< plane (unit; points to the forbidden side for below)
+  PlaneSide side = PlaneSide::below;     ///< plane
+  Vec3 center = Vec3::Zero();            ///< sphere [m]
+  double radius = 0.0;                   ///< sphere R [m]
   SphereMode mode = SphereMode::inside;  ///< sphere
-  double offset = 0.0;             ///< sphere ε₆ of Eq. 15 [m]
-  Vec3 apex = Vec3::Zero();        ///< rcm_cone P_t [m]
-  Vec3 axis = Vec3::UnitZ();       ///< rcm_cone l̂_d (unit)
-  double half_angle = 0.0;         ///< rcm_cone γ [rad]
-  double epsilon = 0.0;            ///< tolerance ε [m, or rad for direction and spin]
-  double angle_epsilon = 0.0;      ///< rcm_cone δ of the cone angle [rad]
-  FixtureOptions options;          ///< label (always set: given or generated), form, role, …
+  double offset = 0.0;                   ///< sphere ε₆ of Eq. 15 [m]
+  Vec3 apex = Vec3::Zero();              ///< rcm_cone P_t [m]
+  Vec3 axis = Vec3::UnitZ();             ///< rcm_cone l̂_d (unit)
+  double half_angle = 0.0;               ///< rcm_cone γ [rad]
+  double epsilon = 0.0;                  ///< tolerance ε [m, or rad for direction and spin]
+  double angle_epsilon = 0.0;            ///< rcm_cone δ of the cone angle [rad]
+  FixtureOptions options;                ///< label (always set: given or generated), form, role, …
 };
 
 /// `robot:`.
@@ -76,38 +76,38 @@ struct RobotSpec {
 
 /// `control:`.
 struct ControlSpec {
-  double rate_hz = 1000.0;          ///< control cycle rate [Hz]
+  double rate_hz = 1000.0;               ///< control cycle rate [Hz]
   SolveMode solver = SolveMode::linear;  ///< linear (alias qp), nonlinear (alias nlopt), exact
-  double position_weight = 1.0;     ///< c of the tip displacement [1/m²]
-  double orientation_weight = 0.01; ///< c of the rotation [1/rad²]
-  double damping = 1e-8;            ///< λ² added to the Hessian
-  double velocity_scale = 1.0;      ///< fraction of the URDF velocity limits used, (0, 1]
-  double step_norm_max = 0.0;       ///< ‖Δq‖ bound; 0: none
-  double dead_band = 0.0;           ///< ‖Δq‖ below this is sent as zero
-  double input_timeout_s = 0.03;    ///< operator-input watchdog [s]
-  double state_timeout_s = 0.03;    ///< driver watchdog [s]
+  double position_weight = 1.0;          ///< c of the tip displacement [1/m²]
+  double orientation_weight = 0.01;      ///< c of the rotation [1/rad²]
+  double damping = 1e-8;                 ///< λ² added to the Hessian
+  double velocity_scale = 1.0;           ///< fraction of the URDF velocity limits used, (0, 1]
+  double step_norm_max = 0.0;            ///< ‖Δq‖ bound; 0: none
+  double dead_band = 0.0;                ///< ‖Δq‖ below this is sent as zero
+  double input_timeout_s = 0.03;         ///< operator-input watchdog [s]
+  double state_timeout_s = 0.03;         ///< driver watchdog [s]
 };
 
 /// `driver:` (kind loopback, the only kind).
 struct DriverSpec {
-  LoopbackSettings loopback;        ///< faults included
+  LoopbackSettings loopback;  ///< faults included
 };
 
 /// One entry of `phases:`.
 struct PhaseSpec {
   std::string name;
-  std::string key_path;             ///< "phases[i]"
-  double duration = 0.0;            ///< [s]
-  std::int64_t cycles = 0;          ///< round(duration · rate_hz), ≥ 1
+  std::string key_path;     ///< "phases[i]"
+  double duration = 0.0;    ///< [s]
+  std::int64_t cycles = 0;  ///< round(duration · rate_hz), ≥ 1
   std::vector<FixtureSpec> fixtures;
-  InputSettings input;              ///< default: hold
-  std::string input_path;           ///< kind file: the resolved CSV path
+  InputSettings input;     ///< default: hold
+  std::string input_path;  ///< kind file: the resolved CSV path
 };
 
 struct Scenario {
-  std::string file;                 ///< as given (names the file in messages)
-  std::string directory;            ///< relative paths are resolved against it
-  int version = 1;                  ///< vfix_scenario
+  std::string file;       ///< as given (names the file in messages)
+  std::string directory;  ///< relative paths are resolved against it
+  int version = 1;        ///< vfix_scenario
   RobotSpec robot;
   ControlSpec control;
   DriverSpec driver;

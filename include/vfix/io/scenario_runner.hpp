@@ -37,10 +37,10 @@ namespace vfix {
 
 /// Where the run is, for a progress display.
 struct RunProgress {
-  std::int64_t cycle = 0;         ///< cycles done
-  std::int64_t total = 0;         ///< cycles of the whole scenario
-  std::string_view phase;         ///< the phase running
-  double wall_s = 0.0;            ///< wall time since run_scenario() began [s]
+  std::int64_t cycle = 0;  ///< cycles done
+  std::int64_t total = 0;  ///< cycles of the whole scenario
+  std::string_view phase;  ///< the phase running
+  double wall_s = 0.0;     ///< wall time since run_scenario() began [s]
 };
 
 struct RunOptions {
@@ -97,23 +97,23 @@ struct PhaseReport {
 };
 
 struct RunReport {
-  std::string scenario;                 ///< Scenario::file
-  bool completed = false;               ///< every cycle ran
-  std::int64_t cycles = 0;              ///< cycles run
-  double duration_s = 0.0;              ///< simulated time [s]
+  std::string scenario;     ///< Scenario::file
+  bool completed = false;   ///< every cycle ran
+  std::int64_t cycles = 0;  ///< cycles run
+  double duration_s = 0.0;  ///< simulated time [s]
   double rate_hz = 0.0;
-  std::int64_t hard_violations = 0;     ///< sum over the phases
-  std::int64_t solver_failures = 0;     ///< cycles with solver_failure or verification_failed
-  std::int64_t held_cycles = 0;         ///< cycles whose status is neither ok nor dead_band
+  std::int64_t hard_violations = 0;  ///< sum over the phases
+  std::int64_t solver_failures = 0;  ///< cycles with solver_failure or verification_failed
+  std::int64_t held_cycles = 0;      ///< cycles whose status is neither ok nor dead_band
   std::vector<PhaseReport> phases;
-  TimingStats solve_us;                 ///< the solver alone [µs]
-  TimingStats cycle_us;                 ///< the whole controller cycle [µs]
+  TimingStats solve_us;  ///< the solver alone [µs]
+  TimingStats cycle_us;  ///< the whole controller cycle [µs]
   ControllerCounters counters;
-  std::int64_t dropped_commands = 0;    ///< lost by the driver (drop faults)
-  std::int64_t stalled_commands = 0;    ///< sent while the driver stalled
-  double wall_s = 0.0;                  ///< wall time of run_scenario() [s]
-  std::vector<std::string> columns;     ///< TrajectoryLayout::column_names()
-  std::vector<std::string> warnings;    ///< unit-slip warnings found at setup
+  std::int64_t dropped_commands = 0;  ///< lost by the driver (drop faults)
+  std::int64_t stalled_commands = 0;  ///< sent while the driver stalled
+  double wall_s = 0.0;                ///< wall time of run_scenario() [s]
+  std::vector<std::string> columns;   ///< TrajectoryLayout::column_names()
+  std::vector<std::string> warnings;  ///< unit-slip warnings found at setup
   /// The first RunOptions::failure_capacity failing cycles, with their QP (write them with
   /// failure_dump.hpp; `vfix qp` replays them).
   std::vector<FailureDump> failures;

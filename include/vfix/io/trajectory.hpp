@@ -29,15 +29,15 @@ struct TrajectoryLayout {
 
 /// One recorded cycle. Views are valid during TrajectorySink::row() only.
 struct TrajectoryRow {
-  std::int64_t cycle = 0;             ///< index from 0
-  double time_s = 0.0;                ///< controller time at the start of the cycle [s]
+  std::int64_t cycle = 0;  ///< index from 0
+  double time_s = 0.0;     ///< controller time at the start of the cycle [s]
   std::string_view phase;
-  std::string_view status;            ///< one word (to_string(ControlStatus))
-  std::span<const double> q;          ///< joints after the cycle [m or rad], chain order
-  Vec3 tip = Vec3::Zero();            ///< tool tip at q [m]
-  Vec3 axis = Vec3::UnitZ();          ///< unit shaft direction at q
-  double solve_us = 0.0;              ///< solver alone [µs]
-  double cycle_us = 0.0;              ///< whole controller cycle [µs]
+  std::string_view status;    ///< one word (to_string(ControlStatus))
+  std::span<const double> q;  ///< joints after the cycle [m or rad], chain order
+  Vec3 tip = Vec3::Zero();    ///< tool tip at q [m]
+  Vec3 axis = Vec3::UnitZ();  ///< unit shaft direction at q
+  double solve_us = 0.0;      ///< solver alone [µs]
+  double cycle_us = 0.0;      ///< whole controller cycle [µs]
   int qp_iterations = 0;
   Vec3 input_linear = Vec3::Zero();   ///< operator's wanted increment [m] (tremor included)
   Vec3 input_angular = Vec3::Zero();  ///< [rad]
@@ -75,8 +75,8 @@ class CsvTrajectorySink final : public TrajectorySink {
 
 /// A trajectory in memory, column-major.
 struct TrajectoryTable {
-  std::vector<std::string> names;             ///< TrajectoryLayout::numeric_column_names()
-  std::vector<std::vector<double>> columns;   ///< columns[c][row]; NaN for an inactive residual
+  std::vector<std::string> names;                    ///< TrajectoryLayout::numeric_column_names()
+  std::vector<std::vector<double>> columns;          ///< columns[c][row]; NaN for an inactive residual
   std::vector<std::string> phase, status, conflict;  ///< the text columns, one entry per row
 
   std::size_t rows() const noexcept { return phase.size(); }

@@ -28,8 +28,7 @@ class KinematicsWorkspace {
   const Vec3& joint_origin(int k) const { return joint_origins_[static_cast<std::size_t>(k)]; }
 
  private:
-  friend void forward_kinematics(const RobotModel&, KinematicsWorkspace&,
-                                 const Eigen::Ref<const VecX>&) noexcept;
+  friend void forward_kinematics(const RobotModel&, KinematicsWorkspace&, const Eigen::Ref<const VecX>&) noexcept;
   std::vector<Pose> link_poses_;
   std::vector<Vec3> joint_axes_;
   std::vector<Vec3> joint_origins_;
@@ -76,8 +75,8 @@ inline Vec3 point_position(const KinematicsWorkspace& ws, int link, const Vec3& 
 /// [z_k × (p − o_k); z_k], prismatic [z_k; 0]; columns of joints downstream of `link` are zero.
 /// Analytic, from the joint axes of the last forward_kinematics call. Real-time: noexcept, no
 /// allocation. @pre `jacobian` is 6×dof (debug assert).
-inline void point_jacobian(const RobotModel& model, const KinematicsWorkspace& ws, int link,
-                           const Vec3& point_in_link, Eigen::Ref<Matrix6X> jacobian) noexcept {
+inline void point_jacobian(const RobotModel& model, const KinematicsWorkspace& ws, int link, const Vec3& point_in_link,
+                           Eigen::Ref<Matrix6X> jacobian) noexcept {
   assert(jacobian.cols() == model.dof());
   const Vec3 p = point_position(ws, link, point_in_link);
   const int upstream = model.moving_joints_before(link);

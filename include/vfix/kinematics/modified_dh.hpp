@@ -33,17 +33,16 @@ struct ModifiedDhRow {
 
 /// A fixed frame appended after the last DH row (a flange, a tool tip).
 struct FixedFrame {
-  std::string joint;                ///< name of the fixed joint
-  std::string link;                 ///< name of the new link
-  Pose offset = Pose::Identity();   ///< its pose in the previous link's frame [m]
+  std::string joint;               ///< name of the fixed joint
+  std::string link;                ///< name of the new link
+  Pose offset = Pose::Identity();  ///< its pose in the previous link's frame [m]
 };
 
 /// Builds the chain base → rows → extra frames. Not real-time (allocates).
 /// @param base name of the base link (frame 0).
 /// @throws std::invalid_argument as RobotModel's constructor, naming `source` and the joint.
 RobotModel make_modified_dh_model(const std::vector<ModifiedDhRow>& rows, std::string base = "base",
-                                  const std::vector<FixedFrame>& extra = {},
-                                  std::string source = "<modified DH>");
+                                  const std::vector<FixedFrame>& extra = {}, std::string source = "<modified DH>");
 
 /// The transform RotX(alpha)·TransX(a)·RotZ(theta)·TransZ(d) of one modified-DH row.
 Pose modified_dh_transform(double a, double alpha, double d, double theta) noexcept;

@@ -65,11 +65,14 @@ inline double cut_allowance(double radius, const CycleConfig& config) noexcept {
 inline double block_allowance(BlockForm form, double radius, const ConstraintBlock& block,
                               const CycleConfig& config) noexcept {
   switch (form) {
-    case BlockForm::facets: return facet_allowance(radius, block.facets->coverage_angle, block.conservative);
-    case BlockForm::cuts: return cut_allowance(radius, config);
+    case BlockForm::facets:
+      return facet_allowance(radius, block.facets->coverage_angle, block.conservative);
+    case BlockForm::cuts:
+      return cut_allowance(radius, config);
     case BlockForm::none:
     case BlockForm::band:  // exact to second order, which the verification's slack covers
-    case BlockForm::scalar: return 0.0;
+    case BlockForm::scalar:
+      return 0.0;
   }
   return 0.0;
 }

@@ -51,19 +51,19 @@ struct OperatorInput {
 };
 
 struct CycleConfig {
-  double dt = 1e-3;                         ///< cycle period [s]
+  double dt = 1e-3;  ///< cycle period [s]
   SolveMode mode = SolveMode::linear;
-  double position_weight = 1.0;             ///< c for the tip displacement [1/m²]
-  double orientation_weight = 0.01;         ///< c for the rotation [1/rad²]
-  double damping = 1e-8;                    ///< λ², added to the Hessian (singular/redundant arms)
-  double velocity_scale = 1.0;              ///< fraction of the URDF velocity limits used
-  double step_norm_max = 0.0;               ///< ‖Δq‖ bound; ≤ 0: none
-  double dead_band = 0.0;                   ///< ‖Δq‖ below this is sent as zero
-  int tip_link = -1;                        ///< link index of the tool tip; −1: the chain's tip
-  Vec3 tip_point = Vec3::Zero();            ///< tool tip in that link's frame [m]
-  Vec3 tool_axis = Vec3::UnitZ();           ///< shaft direction in the tip link's frame
-  double verify_tolerance = 1e-9;           ///< slack on hard-fixture residuals in verification [m]
-  int exact_max_rounds = 20;                ///< cutting-plane rounds in exact mode
+  double position_weight = 1.0;      ///< c for the tip displacement [1/m²]
+  double orientation_weight = 0.01;  ///< c for the rotation [1/rad²]
+  double damping = 1e-8;             ///< λ², added to the Hessian (singular/redundant arms)
+  double velocity_scale = 1.0;       ///< fraction of the URDF velocity limits used
+  double step_norm_max = 0.0;        ///< ‖Δq‖ bound; ≤ 0: none
+  double dead_band = 0.0;            ///< ‖Δq‖ below this is sent as zero
+  int tip_link = -1;                 ///< link index of the tool tip; −1: the chain's tip
+  Vec3 tip_point = Vec3::Zero();     ///< tool tip in that link's frame [m]
+  Vec3 tool_axis = Vec3::UnitZ();    ///< shaft direction in the tip link's frame
+  double verify_tolerance = 1e-9;    ///< slack on hard-fixture residuals in verification [m]
+  int exact_max_rounds = 20;         ///< cutting-plane rounds in exact mode
   // ---- extensions (problem layer); see docs/cycle.md ----
   /// Linear/exact modes: generate facet rows lazily (the most violated facet of each ball is
   /// appended and the QP resumed until none is violated). false: every facet row up front,
@@ -110,33 +110,32 @@ inline constexpr int kStepNormBound = -2;  ///< the ‖Δq‖ bound (CycleConfig
 
 struct CycleResult {
   CycleStatus status = CycleStatus::not_run;
-  VecX dq;                                  ///< the command increment (zero on hold)
-  ToolState before;                         ///< tool state at q
-  ToolState after;                          ///< tool state at q + dq (true FK)
-  std::vector<double> residuals;            ///< per fixture, true residual after the step
-  std::vector<int> conflicting;             ///< fixture indices of a conflict (size = count)
+  VecX dq;                        ///< the command increment (zero on hold)
+  ToolState before;               ///< tool state at q
+  ToolState after;                ///< tool state at q + dq (true FK)
+  std::vector<double> residuals;  ///< per fixture, true residual after the step
+  std::vector<int> conflicting;   ///< fixture indices of a conflict (size = count)
   int qp_iterations = 0;
-  int rounds = 0;                           ///< constraint-generation / cutting-plane rounds
-  double solve_time_s = 0.0;                ///< solver only
+  int rounds = 0;             ///< constraint-generation / cutting-plane rounds
+  double solve_time_s = 0.0;  ///< solver only
   // ---- extensions (problem layer) ----
   /// verification_failed: index of the fixture whose check failed, or kJointLimits; else −1
   /// is also kJointLimits, so read it only for that status.
   int failed_fixture = kJointLimits;
-  int rows = 0;                             ///< QP rows in use at the end of the solve
-  int solves = 0;                           ///< QP/SQP solver calls this cycle (resumes included)
-  int corrections = 0;                      ///< verification corrections (re-solves) this cycle
-  int halvings = 0;                         ///< times the step was halved to pass verification
-  bool recovering = false;                  ///< some hard fixture was violated at q
-  QpStatus qp_status = QpStatus::not_run;   ///< outcome of the last QP (or SQP) solve this cycle
-  std::vector<double> residuals_before;     ///< per fixture, true residual at q
+  int rows = 0;                            ///< QP rows in use at the end of the solve
+  int solves = 0;                          ///< QP/SQP solver calls this cycle (resumes included)
+  int corrections = 0;                     ///< verification corrections (re-solves) this cycle
+  int halvings = 0;                        ///< times the step was halved to pass verification
+  bool recovering = false;                 ///< some hard fixture was violated at q
+  QpStatus qp_status = QpStatus::not_run;  ///< outcome of the last QP (or SQP) solve this cycle
+  std::vector<double> residuals_before;    ///< per fixture, true residual at q
 };
 
 class CycleSolver {
  public:
   /// Setup: sizes every workspace, validates the configuration and the fixtures.
   /// @throws std::invalid_argument with a clear message on bad configuration.
-  CycleSolver(const RobotModel& model, std::vector<std::unique_ptr<Fixture>> fixtures,
-              CycleConfig config);
+  CycleSolver(const RobotModel& model, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig config);
   ~CycleSolver();
   CycleSolver(CycleSolver&&) noexcept;
   CycleSolver& operator=(CycleSolver&&) noexcept;

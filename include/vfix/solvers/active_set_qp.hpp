@@ -163,12 +163,10 @@ class ActiveSetQp {
   /// Step 2: primal/dual steps until p is added (or set aside as dependent): solved, or the
   /// outcome that ends the solve.
   Outcome add_violated(const QpProblem& pb, const ActiveConstraint& p) noexcept;
-  bool certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs,
-                            double orientation) noexcept;
+  bool certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs, double orientation) noexcept;
   bool skipped_hold(const QpProblem& pb) noexcept;
   void record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation) noexcept;
-  const QpResult& run(const QpProblem& pb, std::span<const ActiveConstraint> ws, bool warm,
-                      bool same_hessian) noexcept;
+  const QpResult& run(const QpProblem& pb, std::span<const ActiveConstraint> ws, bool warm, bool same_hessian) noexcept;
   Outcome refine(const QpProblem& pb) noexcept;
   const QpResult& finish(const QpProblem& pb, Outcome outcome) noexcept;
 
@@ -176,25 +174,25 @@ class ActiveSetQp {
   int max_vars_ = 0, max_rows_ = 0, max_eq_ = 0;
 
   // Problem-independent state of the last call.
-  int n_ = 0;                 // variables of the factorization
-  int p_ = 0;                 // equalities of the last problem
+  int n_ = 0;                       // variables of the factorization
+  int p_ = 0;                       // equalities of the last problem
   const double* h_data_ = nullptr;  // storage of the factorized H (for resume)
   bool factorized_ = false;
-  double rho_ = 0.0;          // regularization in the factorization (0: none)
-  double scale_ = 1.0;        // max(1, max Hᵢᵢ)
-  int q_ = 0;                 // active constraints
-  int unit_var_ = -1;         // c_ = unit_sign_·e_k for a bound k (set by load_normal)
+  double rho_ = 0.0;    // regularization in the factorization (0: none)
+  double scale_ = 1.0;  // max(1, max Hᵢᵢ)
+  int q_ = 0;           // active constraints
+  int unit_var_ = -1;   // c_ = unit_sign_·e_k for a bound k (set by load_normal)
   double unit_sign_ = 1.0;
   int iterations_ = 0;
 
-  MatX J0_;   // L⁻ᵀ (upper triangular), kept for reuse
-  MatX J_;    // L⁻ᵀ Q
-  MatX R_;    // upper triangular, leading q×q
+  MatX J0_;  // L⁻ᵀ (upper triangular), kept for reuse
+  MatX J_;   // L⁻ᵀ Q
+  MatX R_;   // upper triangular, leading q×q
   VecX x_, x0_, gbuf_, xprev_;
   VecX c_, d_, z_, r_, u_, w_;
-  VecX s_;    // slacks of the inequality rows
-  std::vector<ActiveConstraint> act_;   // leading q_ entries in use
-  std::vector<ActiveConstraint> ws_;    // scratch working set (refinement, resume fallback)
+  VecX s_;                                 // slacks of the inequality rows
+  std::vector<ActiveConstraint> act_;      // leading q_ entries in use
+  std::vector<ActiveConstraint> ws_;       // scratch working set (refinement, resume fallback)
   std::vector<ActiveConstraint> skipped_;  // dependent rows satisfied within round-off
   int nskipped_ = 0;
   std::vector<std::uint8_t> flag_ineq_, flag_lb_, flag_ub_, flag_eq_;

@@ -34,19 +34,19 @@ enum class NormSense {
 
 /// One norm constraint on v = a + Bx ∈ R^dim (the first dim entries of a, rows of B).
 struct NormConstraint {
-  int dim = 3;                           ///< k ∈ {1, 2, 3}
-  Vec3 a = Vec3::Zero();                 ///< value at x = 0 [m or rad]
-  Matrix3X B;                            ///< 3×n (first dim rows used) [m or rad per unit x]
-  double radius = 0.0;                   ///< r [m or rad], ≥ 0
+  int dim = 3;            ///< k ∈ {1, 2, 3}
+  Vec3 a = Vec3::Zero();  ///< value at x = 0 [m or rad]
+  Matrix3X B;             ///< 3×n (first dim rows used) [m or rad per unit x]
+  double radius = 0.0;    ///< r [m or rad], ≥ 0
   NormSense sense = NormSense::less_equal;
 };
 
 struct NloptSettings {
-  int max_evaluations = 2000;        ///< cap on objective evaluations [-] (→ max_iterations)
-  double max_time_s = 0.0;           ///< wall-clock cap per solve [s]; ≤ 0: none
-  double xtol_rel = 1e-12;           ///< stop when x moves by less than this relatively [-]
-  double ftol_rel = 1e-15;           ///< stop when f changes by less than this relatively [-]
-  double ftol_abs = 0.0;             ///< stop when f changes by less than this [units of f]; 0: off
+  int max_evaluations = 2000;  ///< cap on objective evaluations [-] (→ max_iterations)
+  double max_time_s = 0.0;     ///< wall-clock cap per solve [s]; ≤ 0: none
+  double xtol_rel = 1e-12;     ///< stop when x moves by less than this relatively [-]
+  double ftol_rel = 1e-15;     ///< stop when f changes by less than this relatively [-]
+  double ftol_abs = 0.0;       ///< stop when f changes by less than this [units of f]; 0: off
   /// Tolerance NLopt applies to every constraint, and the feasibility test on the returned x
   /// (rows, bounds, equalities and the scaled norm form h) [units of the row].
   double constraint_tolerance = 1e-10;

@@ -45,7 +45,6 @@ std::string qp_result_to_json(const QpResult& result, int indent = -1);
 
 /// Writes the problem, and the result under the key "result" if given, to a file that
 /// read_qp_json and `vfix qp` accept. @throws std::invalid_argument if it cannot be written.
-void write_qp_json(const std::string& path, const QpProblem& problem,
-                   const QpResult* result = nullptr);
+void write_qp_json(const std::string& path, const QpProblem& problem, const QpResult* result = nullptr);
 
 }  // namespace vfix

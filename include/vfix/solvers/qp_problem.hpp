@@ -17,12 +17,12 @@ struct QpProblem {
   int p = 0;  ///< equality rows in use
   MatX H;     ///< max_vars × max_vars, symmetric positive semidefinite (leading n×n used)
   VecX g;
-  MatX A;     ///< max_rows × max_vars (leading m×n used)
+  MatX A;  ///< max_rows × max_vars (leading m×n used)
   VecX b;
-  MatX E;     ///< max_eq × max_vars
+  MatX E;  ///< max_eq × max_vars
   VecX f;
-  VecX lb;    ///< −inf where unbounded
-  VecX ub;    ///< +inf where unbounded
+  VecX lb;  ///< −inf where unbounded
+  VecX ub;  ///< +inf where unbounded
 
   QpProblem() = default;
   QpProblem(int max_vars, int max_rows, int max_eq = 0) { reserve(max_vars, max_rows, max_eq); }

@@ -20,12 +20,18 @@ enum class QpStatus {
 
 constexpr std::string_view to_string(QpStatus s) noexcept {
   switch (s) {
-    case QpStatus::not_run: return "not_run";
-    case QpStatus::solved: return "solved";
-    case QpStatus::infeasible: return "infeasible";
-    case QpStatus::max_iterations: return "max_iterations";
-    case QpStatus::invalid_input: return "invalid_input";
-    case QpStatus::numerical_error: return "numerical_error";
+    case QpStatus::not_run:
+      return "not_run";
+    case QpStatus::solved:
+      return "solved";
+    case QpStatus::infeasible:
+      return "infeasible";
+    case QpStatus::max_iterations:
+      return "max_iterations";
+    case QpStatus::invalid_input:
+      return "invalid_input";
+    case QpStatus::numerical_error:
+      return "numerical_error";
   }
   return "unknown";
 }
@@ -35,10 +41,14 @@ enum class ConstraintKind { inequality, equality, lower_bound, upper_bound };
 
 constexpr std::string_view to_string(ConstraintKind k) noexcept {
   switch (k) {
-    case ConstraintKind::inequality: return "inequality";
-    case ConstraintKind::equality: return "equality";
-    case ConstraintKind::lower_bound: return "lower_bound";
-    case ConstraintKind::upper_bound: return "upper_bound";
+    case ConstraintKind::inequality:
+      return "inequality";
+    case ConstraintKind::equality:
+      return "equality";
+    case ConstraintKind::lower_bound:
+      return "lower_bound";
+    case ConstraintKind::upper_bound:
+      return "upper_bound";
   }
   return "unknown";
 }
@@ -52,9 +62,9 @@ struct ActiveConstraint {
 /// Storage is reserved by the solver at construction; solve() only resizes within it.
 struct QpResult {
   QpStatus status = QpStatus::not_run;
-  VecX x;                                 ///< solution (meaningful only when solved)
-  double objective = 0.0;                 ///< ½xᵀHx + gᵀx
-  std::vector<ActiveConstraint> active;   ///< working set at the end
+  VecX x;                                ///< solution (meaningful only when solved)
+  double objective = 0.0;                ///< ½xᵀHx + gᵀx
+  std::vector<ActiveConstraint> active;  ///< working set at the end
   /// One per entry of `active`, ≥ 0 for inequalities and bounds. Solvers keep fixed storage
   /// here: read the first active.size() entries (see the solver's result() for the signs).
   VecX multipliers;
@@ -67,7 +77,7 @@ struct QpResult {
   /// equalities, Σ w·row = 0 and Σ w·rhs < 0: no x satisfies those rows together.
   VecX conflict_weights;
   int iterations = 0;
-  double solve_time_s = 0.0;              ///< filled by callers that time it
+  double solve_time_s = 0.0;  ///< filled by callers that time it
 };
 
 }  // namespace vfix

@@ -38,12 +38,12 @@ struct ViewerPhase {
 /// q_<joint>, tip_*, axis_*, solve_us, cycle_us, qp_iterations, in_*, res_<label>; the others
 /// are optional) and the per-row phase and status words; rows may skip cycles (--every).
 struct ViewerData {
-  std::string title;                ///< shown as text, e.g. the scenario's file name
+  std::string title;  ///< shown as text, e.g. the scenario's file name
   const RobotModel* robot = nullptr;
-  double rate_hz = 1000.0;          ///< control rate [Hz]
-  double shaft_length = 0.03;       ///< drawn tool shaft behind the tip [m]
-  double shaft_radius = 3e-4;       ///< its radius [m]
-  double slack = 1.1e-8;            ///< verification slack added to the allowance [m or rad] (acceptance_threshold)
+  double rate_hz = 1000.0;     ///< control rate [Hz]
+  double shaft_length = 0.03;  ///< drawn tool shaft behind the tip [m]
+  double shaft_radius = 3e-4;  ///< its radius [m]
+  double slack = 1.1e-8;       ///< verification slack added to the allowance [m or rad] (acceptance_threshold)
   std::vector<ViewerPhase> phases;
   const TrajectoryTable* trajectory = nullptr;
   /// At most about this many rows reach the page: every stride-th cycle (stride =

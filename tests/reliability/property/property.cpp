@@ -27,18 +27,30 @@ namespace vfix::reliability {
 
 const char* to_string(ViolationKind k) noexcept {
   switch (k) {
-    case ViolationKind::non_finite_command: return "non_finite_command";
-    case ViolationKind::wrong_size: return "wrong_size";
-    case ViolationKind::increment_limit: return "increment_limit";
-    case ViolationKind::position_limit: return "position_limit";
-    case ViolationKind::step_norm: return "step_norm";
-    case ViolationKind::hard_fixture: return "hard_fixture";
-    case ViolationKind::dead_band: return "dead_band";
-    case ViolationKind::hold_moves: return "hold_moves";
-    case ViolationKind::hold_without_reason: return "hold_without_reason";
-    case ViolationKind::accepted_bad_input: return "accepted_bad_input";
-    case ViolationKind::residual_report: return "residual_report";
-    case ViolationKind::setup_error: return "setup_error";
+    case ViolationKind::non_finite_command:
+      return "non_finite_command";
+    case ViolationKind::wrong_size:
+      return "wrong_size";
+    case ViolationKind::increment_limit:
+      return "increment_limit";
+    case ViolationKind::position_limit:
+      return "position_limit";
+    case ViolationKind::step_norm:
+      return "step_norm";
+    case ViolationKind::hard_fixture:
+      return "hard_fixture";
+    case ViolationKind::dead_band:
+      return "dead_band";
+    case ViolationKind::hold_moves:
+      return "hold_moves";
+    case ViolationKind::hold_without_reason:
+      return "hold_without_reason";
+    case ViolationKind::accepted_bad_input:
+      return "accepted_bad_input";
+    case ViolationKind::residual_report:
+      return "residual_report";
+    case ViolationKind::setup_error:
+      return "setup_error";
   }
   return "unknown";
 }
@@ -244,10 +256,14 @@ VecX start_state(const RobotModel& m, Rng& rng, std::string& how) {
 enum class Place { inside, boundary, violated, far };
 const char* place_name(Place p) {
   switch (p) {
-    case Place::inside: return "inside";
-    case Place::boundary: return "boundary";
-    case Place::violated: return "violated";
-    case Place::far: return "far";
+    case Place::inside:
+      return "inside";
+    case Place::boundary:
+      return "boundary";
+    case Place::violated:
+      return "violated";
+    case Place::far:
+      return "far";
   }
   return "?";
 }
@@ -260,10 +276,14 @@ Place random_place(Rng& rng) {
 /// A distance from the ideal set for a tolerance eps at placement p [m or rad].
 double place_distance(Rng& rng, Place p, double eps, double far_scale) {
   switch (p) {
-    case Place::inside: return rng.uni(0.0, 0.9) * eps;
-    case Place::boundary: return eps * (1.0 + rng.uni(-1e-3, 1e-3));
-    case Place::violated: return eps * (1.0 + rng.log_uni(1e-4, 100.0));
-    case Place::far: return rng.log_uni(1e-3, 1.0) * far_scale;
+    case Place::inside:
+      return rng.uni(0.0, 0.9) * eps;
+    case Place::boundary:
+      return eps * (1.0 + rng.uni(-1e-3, 1e-3));
+    case Place::violated:
+      return eps * (1.0 + rng.log_uni(1e-4, 100.0));
+    case Place::far:
+      return rng.log_uni(1e-3, 1.0) * far_scale;
   }
   return 0.0;
 }
@@ -311,8 +331,8 @@ Built random_fixture(Rng& rng, int type, const ToolState& s, const std::string& 
   const Vec3 x = s.tip, l = s.axis.normalized();
   std::ostringstream d;
   d << label << ": " << (hard ? "hard" : "soft") << ' ' << (o.form == FixtureForm::linear ? "linear" : "nonlinear")
-    << " facets " << o.facets_n << 'x' << o.facets_m << (o.conservative ? " conservative" : "")
-    << " recovery_step " << o.recovery_step << ", placed " << place_name(place) << ", ";
+    << " facets " << o.facets_n << 'x' << o.facets_m << (o.conservative ? " conservative" : "") << " recovery_step "
+    << o.recovery_step << ", placed " << place_name(place) << ", ";
   Built b;
   switch (type) {
     case 0: {  // dot
@@ -352,8 +372,7 @@ Built random_fixture(Rng& rng, int type, const ToolState& s, const std::string& 
       const bool below = rng.chance(0.5);
       double signed_dist = 0.0;  // n·(x − p)
       if (below) {
-        signed_dist = place == Place::inside ? eps - rng.uni(0.0, 3.0) * eps
-                                             : place_distance(rng, place, eps, 0.3);
+        signed_dist = place == Place::inside ? eps - rng.uni(0.0, 3.0) * eps : place_distance(rng, place, eps, 0.3);
         if (place == Place::far && rng.chance(0.5)) signed_dist = -signed_dist;  // far on the safe side
       } else {
         signed_dist = rng.sign() * place_distance(rng, place, eps, 0.3);
@@ -371,13 +390,14 @@ Built random_fixture(Rng& rng, int type, const ToolState& s, const std::string& 
       const bool inside = rng.chance(0.5);
       double dist;  // ‖x − c‖
       if (inside) {
-        dist = place == Place::inside ? rng.uni(0.0, 0.95) * (rho + eps)
-                                      : rho + place_distance(rng, place, eps, 0.3);
+        dist = place == Place::inside ? rng.uni(0.0, 0.95) * (rho + eps) : rho + place_distance(rng, place, eps, 0.3);
       } else {
         dist = std::max(0.0, rho + rng.sign() * place_distance(rng, place, eps, 0.3));
       }
       const Vec3 c = x - rng.unit() * dist;
-      b.fixture = std::make_unique<SphereFixture>(c, R, inside ? SphereMode::inside : SphereMode::surface, offset, eps, o);
+      const SphereMode mode = inside ? SphereMode::inside : SphereMode::surface;
+      b.fixture = std::make_unique<SphereFixture>(
+          SphereSettings{.center = c, .radius = R, .mode = mode, .offset = offset, .epsilon = eps}, o);
       d << "sphere " << (inside ? "inside" : "surface") << " center " << fmt(c) << " R " << R << " offset " << offset
         << " eps " << eps;
       break;
@@ -390,7 +410,8 @@ Built random_fixture(Rng& rng, int type, const ToolState& s, const std::string& 
       const double off = place_distance(rng, random_place(rng), delta, kPi);
       const double phi = std::clamp(gamma + rng.sign() * off, 0.0, kPi);
       const Vec3 axis = turn(l, rng.perp(l), phi);
-      b.fixture = std::make_unique<RcmConeFixture>(apex, axis, gamma, eps, delta, o);
+      b.fixture = std::make_unique<RcmConeFixture>(
+          RcmConeSettings{.apex = apex, .axis = axis, .half_angle = gamma, .epsilon = eps, .angle_epsilon = delta}, o);
       d << "rcm_cone apex " << fmt(apex) << " axis " << fmt(axis) << " half_angle " << gamma << " eps " << eps
         << " angle_eps " << delta;
       break;
@@ -429,8 +450,8 @@ void conflicting_stack(Rng& rng, const ToolState& s, std::vector<Built>& out) {
       const Vec3 nrm = rng.unit();
       const double D = rng.log_uni(10.0 * eps, 0.1);
       o.label = "conflict_plane";
-      out.push_back({std::make_unique<PlaneFixture>(x + nrm * D, nrm, PlaneSide::on, eps, o),
-                     "conflict: plane on at " + fmt(D)});
+      out.push_back(
+          {std::make_unique<PlaneFixture>(x + nrm * D, nrm, PlaneSide::on, eps, o), "conflict: plane on at " + fmt(D)});
       break;
     }
     default: {  // two parallel 'on' slabs 3ε apart
@@ -438,8 +459,8 @@ void conflicting_stack(Rng& rng, const ToolState& s, std::vector<Built>& out) {
       o.label = "conflict_slab_a";
       out.push_back({std::make_unique<PlaneFixture>(x, nrm, PlaneSide::on, eps, o), "conflict: slab at the tip"});
       o.label = "conflict_slab_b";
-      out.push_back({std::make_unique<PlaneFixture>(x + nrm * 3.0 * eps, nrm, PlaneSide::on, eps, o),
-                     "conflict: slab at 3 eps"});
+      out.push_back(
+          {std::make_unique<PlaneFixture>(x + nrm * 3.0 * eps, nrm, PlaneSide::on, eps, o), "conflict: slab at 3 eps"});
       break;
     }
   }
@@ -449,8 +470,10 @@ CycleConfig random_config(Rng& rng, const RobotModel& m, bool nonlinear) {
   CycleConfig c;
   const double r = rng.u01();
   c.dt = r < 0.6 ? 1e-3 : (r < 0.7 ? 1e-4 : (r < 0.8 ? 1e-2 : rng.log_uni(1e-5, 0.05)));
-  if (nonlinear && rng.chance(0.06)) c.mode = SolveMode::nonlinear;
-  else c.mode = rng.chance(0.5) ? SolveMode::linear : SolveMode::exact;
+  if (nonlinear && rng.chance(0.06))
+    c.mode = SolveMode::nonlinear;
+  else
+    c.mode = rng.chance(0.5) ? SolveMode::linear : SolveMode::exact;
   c.position_weight = rng.chance(0.7) ? 1.0 : (rng.chance(0.15) ? 0.0 : rng.log_uni(1e-3, 1e6));
   c.orientation_weight = rng.chance(0.6) ? 0.01 : (rng.chance(0.4) ? 0.0 : rng.log_uni(1e-6, 1e3));
   c.damping = rng.chance(0.5) ? 1e-8 : (rng.chance(0.3) ? 0.0 : rng.log_uni(1e-12, 1.0));
@@ -554,10 +577,18 @@ bool zero_step_feasible(const CycleSolver& solver, const ToolState& s, const Vec
       if (linear_mode && blk.facets && blk.conservative) r *= std::cos(blk.facets->coverage_angle);
       const double margin = 1e-9 * std::max(1.0, std::abs(r));
       switch (blk.shape) {
-        case BlockShape::ball: if (na > r - margin) return false; break;
-        case BlockShape::shell: if (na > r - margin || na < blk.inner + margin) return false; break;
-        case BlockShape::halfspace: if (blk.a[0] > r - margin) return false; break;
-        case BlockShape::slab: if (std::abs(blk.a[0]) > r - margin) return false; break;
+        case BlockShape::ball:
+          if (na > r - margin) return false;
+          break;
+        case BlockShape::shell:
+          if (na > r - margin || na < blk.inner + margin) return false;
+          break;
+        case BlockShape::halfspace:
+          if (blk.a[0] > r - margin) return false;
+          break;
+        case BlockShape::slab:
+          if (std::abs(blk.a[0]) > r - margin) return false;
+          break;
       }
     }
   }
@@ -613,14 +644,13 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
   if (!input_valid && r.status != CycleStatus::invalid_input)
     report(ViolationKind::accepted_bad_input,
            "non-finite or wrong-size input gave status " + std::string(vfix::to_string(r.status)));
-  if (r.status == CycleStatus::not_run)
-    report(ViolationKind::hold_without_reason, "status not_run after step()");
+  if (r.status == CycleStatus::not_run) report(ViolationKind::hold_without_reason, "status not_run after step()");
 
   if (is_hold(r.status)) {
     for (int k = 0; k < n; ++k)
       if (r.dq[k] != 0.0) {
-        report(ViolationKind::hold_moves, std::string(vfix::to_string(r.status)) + " with dq[" + std::to_string(k) +
-                                              "] = " + fmt(r.dq[k]));
+        report(ViolationKind::hold_moves,
+               std::string(vfix::to_string(r.status)) + " with dq[" + std::to_string(k) + "] = " + fmt(r.dq[k]));
         break;
       }
     if (r.status == CycleStatus::infeasible) {
@@ -631,7 +661,8 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
     }
     if (r.status == CycleStatus::verification_failed &&
         (r.failed_fixture < kJointLimits || r.failed_fixture >= solver_.fixture_count()))
-      report(ViolationKind::hold_without_reason, "verification_failed names fixture " + std::to_string(r.failed_fixture));
+      report(ViolationKind::hold_without_reason,
+             "verification_failed names fixture " + std::to_string(r.failed_fixture));
     return found;
   }
 
@@ -641,8 +672,8 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
   for (int k = 0; k < n; ++k) {
     const double step = m.velocity_limits()[k] * cfg.velocity_scale * cfg.dt;
     if (std::abs(r.dq[k]) > step * (1.0 + step_slack_rel) + 1e-15)
-      report(ViolationKind::increment_limit, "joint " + std::to_string(k) + ": |dq| = " + fmt(std::abs(r.dq[k])) +
-                                                 " > " + fmt(step));
+      report(ViolationKind::increment_limit,
+             "joint " + std::to_string(k) + ": |dq| = " + fmt(std::abs(r.dq[k])) + " > " + fmt(step));
     const double qn = q[k] + r.dq[k];
     const double lo = m.lower_limits()[k], hi = m.upper_limits()[k];
     const double slack = 1e-12 * std::max(1.0, std::abs(qn)) + step_slack_rel * step + 1e-15;
@@ -706,7 +737,8 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
     const double bound = acceptance_threshold(std::max(allowance, before), cfg);
     const double margin = after - bound;
     ++stats.hard_checks;
-    const std::string what = "fixture " + std::to_string(f) + " ('" + fx.label() + "', " + std::string(fx.type_name()) + ")";
+    const std::string what =
+        "fixture " + std::to_string(f) + " ('" + fx.label() + "', " + std::string(fx.type_name()) + ")";
     if (!(margin <= 0.0))
       report(ViolationKind::hard_fixture, what + ": residual after " + fmt(after) + " > bound " + fmt(bound) +
                                               " (before " + fmt(before) + ", allowance " + fmt(allowance) + ")");
@@ -729,9 +761,9 @@ int CycleChecker::check(const Eigen::Ref<const VecX>& q, bool input_valid, const
 
 /// One cycle's outcome as a line of the golden record (RunnerOptions::golden_path).
 void write_golden_line(std::ostream& os, std::int64_t case_index, int cycle, const CycleResult& r) {
-  os << case_index << ' ' << cycle << ' ' << vfix::to_string(r.status) << ' ' << vfix::to_string(r.qp_status)
-     << ' ' << r.failed_fixture << ' ' << r.rounds << ' ' << r.rows << ' ' << r.solves << ' ' << r.corrections
-     << ' ' << r.halvings << ' ' << r.qp_iterations << " c";
+  os << case_index << ' ' << cycle << ' ' << vfix::to_string(r.status) << ' ' << vfix::to_string(r.qp_status) << ' '
+     << r.failed_fixture << ' ' << r.rounds << ' ' << r.rows << ' ' << r.solves << ' ' << r.corrections << ' '
+     << r.halvings << ' ' << r.qp_iterations << " c";
   for (int w : r.conflicting) os << ' ' << w;
   os << " dq";
   for (Eigen::Index k = 0; k < r.dq.size(); ++k) os << ' ' << r.dq[k];
@@ -769,7 +801,8 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
     ++sum.robots[static_cast<std::size_t>(kind)];
     std::unique_ptr<RobotModel> model;
     try {
-      model = std::make_unique<RobotModel>(kind == kRandomChain ? random_chain(rng) : pool.shipped[static_cast<std::size_t>(kind)]);
+      model = std::make_unique<RobotModel>(kind == kRandomChain ? random_chain(rng)
+                                                                : pool.shipped[static_cast<std::size_t>(kind)]);
     } catch (const std::exception& e) {
       found.push_back({ci, -1, ViolationKind::setup_error, std::string("random chain rejected: ") + e.what()});
       keep(found);
@@ -806,7 +839,8 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
         built.push_back(random_fixture(rng, type, s0, numbered("f", static_cast<long long>(i)), hard));
       }
     } catch (const std::exception& e) {
-      found.push_back({ci, -1, ViolationKind::setup_error, std::string("fixture rejected valid parameters: ") + e.what()});
+      found.push_back(
+          {ci, -1, ViolationKind::setup_error, std::string("fixture rejected valid parameters: ") + e.what()});
       keep(found);
       continue;
     }
@@ -828,7 +862,8 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
     try {
       solver = std::make_unique<CycleSolver>(*model, std::move(fixtures), cfg);
     } catch (const std::exception& e) {
-      found.push_back({ci, -1, ViolationKind::setup_error, std::string("CycleSolver rejected a valid case: ") + e.what()});
+      found.push_back(
+          {ci, -1, ViolationKind::setup_error, std::string("CycleSolver rejected a valid case: ") + e.what()});
       keep(found);
       continue;
     }
@@ -898,9 +933,10 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
           const std::string cause = std::string(vfix::to_string(r.status)) + "/qp " +
                                     std::string(vfix::to_string(r.qp_status)) + "/" +
                                     mode_names[static_cast<int>(cfg.mode)] + "/input " + in_how;
-          if ((r.status == CycleStatus::infeasible || r.status == CycleStatus::solver_failure) && !opt.dump_dir.empty()) {
-            const std::string path = opt.dump_dir + "/" + numbered("case", static_cast<long long>(ci)) +
-                                     numbered("_cycle", c) + ".json";
+          if ((r.status == CycleStatus::infeasible || r.status == CycleStatus::solver_failure) &&
+              !opt.dump_dir.empty()) {
+            const std::string path =
+                opt.dump_dir + "/" + numbered("case", static_cast<long long>(ci)) + numbered("_cycle", c) + ".json";
             try {
               write_qp_json(path, solver->last_problem());
               if (opt.verbose) log << "  (QP written to " << path << ")\n";
@@ -909,8 +945,10 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
             }
           }
           auto it = sum.feasible_hold_causes.find(cause);
-          if (it == sum.feasible_hold_causes.end()) sum.feasible_hold_causes.emplace(cause, std::make_pair(std::int64_t{1}, ci));
-          else ++it->second.first;
+          if (it == sum.feasible_hold_causes.end())
+            sum.feasible_hold_causes.emplace(cause, std::make_pair(std::int64_t{1}, ci));
+          else
+            ++it->second.first;
         }
       }
       if (golden.is_open()) write_golden_line(golden, ci, c, r);
@@ -942,16 +980,20 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
 }
 
 void print_summary(const RunnerOptions& opt, const RunSummary& s, std::ostream& os) {
-  static const CycleStatus all[] = {CycleStatus::not_run,  CycleStatus::ok, CycleStatus::dead_band,
-                                    CycleStatus::infeasible, CycleStatus::verification_failed,
-                                    CycleStatus::solver_failure, CycleStatus::invalid_input};
+  static const CycleStatus all[] = {CycleStatus::not_run,
+                                    CycleStatus::ok,
+                                    CycleStatus::dead_band,
+                                    CycleStatus::infeasible,
+                                    CycleStatus::verification_failed,
+                                    CycleStatus::solver_failure,
+                                    CycleStatus::invalid_input};
   os << "vfix property runner: seed " << opt.seed << ", cases " << s.cases << " (first " << opt.first << "), cycles "
      << s.cycles << ", time " << fmt(s.time_s) << " s\n";
   os << "  robots:";
   for (int k = 0; k < 4; ++k) os << ' ' << robot_name(k) << ' ' << s.robots[static_cast<std::size_t>(k)];
-  os << "\n  modes: linear " << s.modes[0] << ", nonlinear " << s.modes[1] << ", exact " << s.modes[2]
-     << "; fixtures " << s.fixtures << ", conflicting stacks " << s.conflict_cases
-     << ", cycles with NaN/Inf/wrong-size input " << s.bad_inputs << '\n';
+  os << "\n  modes: linear " << s.modes[0] << ", nonlinear " << s.modes[1] << ", exact " << s.modes[2] << "; fixtures "
+     << s.fixtures << ", conflicting stacks " << s.conflict_cases << ", cycles with NaN/Inf/wrong-size input "
+     << s.bad_inputs << '\n';
   os << "  statuses:";
   for (CycleStatus st : all) os << ' ' << vfix::to_string(st) << ' ' << s.statuses[static_cast<std::size_t>(st)];
   os << "\n  hard-fixture checks " << s.stats.hard_checks << ", worst margin (residual - bound, <= 0 is safe) "

@@ -1,5 +1,5 @@
 #pragma once
-// The randomized safety-property runner (issue 7, docs/reliability.md).
+// The randomized safety-property runner (docs/reliability.md).
 //
 // The promise under test: whatever the input, every
 // command CycleSolver::step emits is finite, within the joint and increment limits, and
@@ -73,11 +73,11 @@ class CycleChecker {
 
   /// Statistics over every check made (all cycles, all cases).
   struct Stats {
-    std::int64_t hard_checks = 0;    ///< hard-fixture residuals checked (ok cycles)
-    double worst_margin = -1e300;    ///< max over checks of residual − bound (≤ 0 is safe)
+    std::int64_t hard_checks = 0;  ///< hard-fixture residuals checked (ok cycles)
+    double worst_margin = -1e300;  ///< max over checks of residual − bound (≤ 0 is safe)
     std::int64_t worst_margin_case = -1;
     int worst_margin_cycle = -1;
-    std::string worst_margin_what;   ///< which fixture
+    std::string worst_margin_what;  ///< which fixture
     /// Over hard fixtures satisfied at the start of an ok cycle: the largest true residual
     /// after it [m or rad] and the allowance there.
     double worst_satisfied_residual = -1e300;
@@ -88,8 +88,8 @@ class CycleChecker {
   /// Checks `r`, the result of step(q, in). `input_valid`: q had dof finite entries and the
   /// input was finite (else the status must be invalid_input). Appends to `out`, updates
   /// `stats`. Returns the number of violations found.
-  int check(const Eigen::Ref<const VecX>& q, bool input_valid, const CycleResult& r,
-            std::int64_t case_index, int cycle, std::vector<Violation>& out, Stats& stats);
+  int check(const Eigen::Ref<const VecX>& q, bool input_valid, const CycleResult& r, std::int64_t case_index, int cycle,
+            std::vector<Violation>& out, Stats& stats);
 
   /// The tool state at q, as the solver defines it (tip link, tip point, tool axis).
   void tool_state(const Eigen::Ref<const VecX>& q, ToolState& s);
@@ -106,12 +106,12 @@ class CycleChecker {
 /// Options of a run (the runner's command line).
 struct RunnerOptions {
   std::uint64_t seed = 20181206;
-  std::int64_t count = 10000;    ///< cases
-  std::int64_t first = 0;        ///< index of the first case
-  bool verbose = false;          ///< describe every case and cycle
-  bool nonlinear = true;         ///< also draw SolveMode::nonlinear cases
-  int max_reports = 20;          ///< violations printed in full
-  std::string data_dir;          ///< holds urdf/{retinal_robot,three_link,panda}.urdf
+  std::int64_t count = 10000;  ///< cases
+  std::int64_t first = 0;      ///< index of the first case
+  bool verbose = false;        ///< describe every case and cycle
+  bool nonlinear = true;       ///< also draw SolveMode::nonlinear cases
+  int max_reports = 20;        ///< violations printed in full
+  std::string data_dir;        ///< holds urdf/{retinal_robot,three_link,panda}.urdf
   /// If set: the last QP of every cycle that answered `infeasible` or `solver_failure`
   /// although the zero step was feasible is written there as case<I>_cycle<C>.json
   /// (solvers/qp_json.hpp; `vfix qp` reads it).
@@ -141,7 +141,7 @@ struct RunSummary {
   std::map<std::string, std::pair<std::int64_t, std::int64_t>> feasible_hold_causes;
   CycleChecker::Stats stats;
   std::int64_t violation_count = 0;
-  std::vector<Violation> violations;       ///< the first max_reports
+  std::vector<Violation> violations;  ///< the first max_reports
   double time_s = 0.0;
   double step_median_us = 0.0, step_p99_us = 0.0, step_max_us = 0.0;
 };

@@ -66,21 +66,36 @@ int main(int argc, char** argv) {
       usage(std::cout);
       return 0;
     } else if (a == "--seed") {
-      if (!need(v)) { std::cerr << "vfix_property_runner: --seed: expected a non-negative integer\n"; return 2; }
+      if (!need(v)) {
+        std::cerr << "vfix_property_runner: --seed: expected a non-negative integer\n";
+        return 2;
+      }
       opt.seed = static_cast<std::uint64_t>(v);
     } else if (a == "--count") {
-      if (!need(v)) { std::cerr << "vfix_property_runner: --count: expected a non-negative integer\n"; return 2; }
+      if (!need(v)) {
+        std::cerr << "vfix_property_runner: --count: expected a non-negative integer\n";
+        return 2;
+      }
       opt.count = v;
     } else if (a == "--first") {
-      if (!need(v)) { std::cerr << "vfix_property_runner: --first: expected a non-negative integer\n"; return 2; }
+      if (!need(v)) {
+        std::cerr << "vfix_property_runner: --first: expected a non-negative integer\n";
+        return 2;
+      }
       opt.first = v;
     } else if (a == "--case") {
-      if (!need(v)) { std::cerr << "vfix_property_runner: --case: expected a non-negative integer\n"; return 2; }
+      if (!need(v)) {
+        std::cerr << "vfix_property_runner: --case: expected a non-negative integer\n";
+        return 2;
+      }
       opt.first = v;
       opt.count = 1;
       opt.verbose = true;
     } else if (a == "--max-reports") {
-      if (!need(v)) { std::cerr << "vfix_property_runner: --max-reports: expected a non-negative integer\n"; return 2; }
+      if (!need(v)) {
+        std::cerr << "vfix_property_runner: --max-reports: expected a non-negative integer\n";
+        return 2;
+      }
       opt.max_reports = static_cast<int>(v);
     } else if (a == "--verbose") {
       opt.verbose = true;
@@ -88,19 +103,28 @@ int main(int argc, char** argv) {
       opt.nonlinear = false;
     } else if (a == "--dump-qp") {
       if (!has_eq) {
-        if (i + 1 >= argc) { std::cerr << "vfix_property_runner: --dump-qp: expected a directory\n"; return 2; }
+        if (i + 1 >= argc) {
+          std::cerr << "vfix_property_runner: --dump-qp: expected a directory\n";
+          return 2;
+        }
         value = argv[++i];
       }
       opt.dump_dir = value;
     } else if (a == "--golden") {
       if (!has_eq) {
-        if (i + 1 >= argc) { std::cerr << "vfix_property_runner: --golden: expected a file\n"; return 2; }
+        if (i + 1 >= argc) {
+          std::cerr << "vfix_property_runner: --golden: expected a file\n";
+          return 2;
+        }
         value = argv[++i];
       }
       opt.golden_path = value;
     } else if (a == "--data") {
       if (!has_eq) {
-        if (i + 1 >= argc) { std::cerr << "vfix_property_runner: --data: expected a directory\n"; return 2; }
+        if (i + 1 >= argc) {
+          std::cerr << "vfix_property_runner: --data: expected a directory\n";
+          return 2;
+        }
         value = argv[++i];
       }
       opt.data_dir = value;

@@ -1,10 +1,11 @@
-# The line scenario (data/scenarios/line.yaml) on the arm with hostile joint and link names.
+# The line scenario (data/scenarios/line.yaml) on the arm with hostile joint and link names
+# (a comma and quotes, markup, ä, a 200-character name).
 vfix_scenario: 1
 robot:
   urdf: hostile_names.urdf
   tip: tip
   tool_axis: [1, 0, 0]
-  q0: {j1: 0.3}
+  q0: {'j1,"el"': 0.3}
 control:
   rate_hz: 1000
   solver: qp

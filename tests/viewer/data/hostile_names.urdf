@@ -13,7 +13,7 @@
   <link name="tip"/>
 
   <!-- j1 at the base origin. -->
-  <joint name="j1" type="revolute">
+  <joint name="j1,&quot;el&quot;" type="revolute">
     <parent link="base_link"/>
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>

@@ -16,29 +16,27 @@ inline std::string num(double v) { return std::to_string(v); }
 }  // namespace detail
 
 template <CycleLike Cycle>
-BasicController<Cycle>::BasicController(HardwareDriver& driver, Clock& clock, Cycle& cycle,
-                                        JointLimits limits, ControllerSettings settings)
-    : driver_(driver), clock_(clock), cycle_(&cycle), limits_(std::move(limits)),
-      settings_(settings), dof_(driver.dof()) {
+BasicController<Cycle>::BasicController(HardwareDriver& driver, Clock& clock, Cycle& cycle, JointLimits limits,
+                                        ControllerSettings settings)
+    : driver_(driver),
+      clock_(clock),
+      cycle_(&cycle),
+      limits_(std::move(limits)),
+      settings_(settings),
+      dof_(driver.dof()) {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  const auto bad = [](const std::string& what) {
-    throw std::invalid_argument("controller: " + what);
-  };
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("controller: " + what); };
   if (!positive(settings_.period_s))
     bad("period_s: expected a positive finite period, got " + detail::num(settings_.period_s));
   if (!positive(settings_.input_timeout_s))
-    bad("input_timeout_s: expected a positive finite time, got " +
-        detail::num(settings_.input_timeout_s));
+    bad("input_timeout_s: expected a positive finite time, got " + detail::num(settings_.input_timeout_s));
   if (!positive(settings_.state_timeout_s))
-    bad("state_timeout_s: expected a positive finite time, got " +
-        detail::num(settings_.state_timeout_s));
+    bad("state_timeout_s: expected a positive finite time, got " + detail::num(settings_.state_timeout_s));
   if (!(settings_.velocity_scale > 0.0 && settings_.velocity_scale <= 1.0))
     bad("velocity_scale: expected a value in (0, 1], got " + detail::num(settings_.velocity_scale));
   if (!(settings_.limit_tolerance >= 0.0 && std::isfinite(settings_.limit_tolerance)))
-    bad("limit_tolerance: expected a finite value >= 0, got " +
-        detail::num(settings_.limit_tolerance));
-  if (settings_.dump_capacity < 0)
-    bad("dump_capacity: expected >= 0, got " + std::to_string(settings_.dump_capacity));
+    bad("limit_tolerance: expected a finite value >= 0, got " + detail::num(settings_.limit_tolerance));
+  if (settings_.dump_capacity < 0) bad("dump_capacity: expected >= 0, got " + std::to_string(settings_.dump_capacity));
   if (settings_.timing_capacity < 0)
     bad("timing_capacity: expected >= 0, got " + std::to_string(settings_.timing_capacity));
   const auto n = static_cast<Eigen::Index>(dof_);
@@ -49,11 +47,10 @@ BasicController<Cycle>::BasicController(HardwareDriver& driver, Clock& clock, Cy
   for (int k = 0; k < dof_; ++k) {
     const double lo = limits_.lower[k], hi = limits_.upper[k], v = limits_.velocity[k];
     if (std::isnan(lo) || std::isnan(hi) || !(lo <= hi))
-      bad("joint " + std::to_string(k) + ": lower limit " + detail::num(lo) +
-          " is not below the upper limit " + detail::num(hi));
+      bad("joint " + std::to_string(k) + ": lower limit " + detail::num(lo) + " is not below the upper limit " +
+          detail::num(hi));
     if (!positive(v))
-      bad("joint " + std::to_string(k) + ": expected a positive finite velocity limit, got " +
-          detail::num(v));
+      bad("joint " + std::to_string(k) + ": expected a positive finite velocity limit, got " + detail::num(v));
   }
   step_ = limits_.velocity * (settings_.velocity_scale * settings_.period_s);
   state_ = JointState(dof_);
@@ -75,13 +72,11 @@ void BasicController<Cycle>::set_cycle_solver(Cycle* cycle) {
     const double dt = cycle->config().dt;
     if (!(std::abs(dt - settings_.period_s) <= 1e-12 * settings_.period_s))
       throw std::invalid_argument("controller: the cycle's dt " + detail::num(dt) +
-                                  " s differs from the controller period " +
-                                  detail::num(settings_.period_s) + " s");
+                                  " s differs from the controller period " + detail::num(settings_.period_s) + " s");
   }
   if constexpr (requires(const Cycle& c) { c.model().dof(); }) {
     if (cycle->model().dof() != dof_)
-      throw std::invalid_argument("controller: the cycle's robot has " +
-                                  std::to_string(cycle->model().dof()) +
+      throw std::invalid_argument("controller: the cycle's robot has " + std::to_string(cycle->model().dof()) +
                                   " joints, the driver " + std::to_string(dof_));
   }
   size_dumps(cycle->last_problem());
@@ -95,24 +90,21 @@ void BasicController<Cycle>::size_dumps(const QpProblem& like) {
     if (d.q.size() != dof_) d.q = VecX::Zero(dof_);
     d.conflicting.reserve(FailureDump::kMaxConflicting);
     const QpProblem& p = d.problem;
-    if (p.max_vars() < like.max_vars() || p.max_rows() < like.max_rows() ||
-        p.max_eq() < like.max_eq())
-      d.problem.reserve(std::max(p.max_vars(), like.max_vars()),
-                        std::max(p.max_rows(), like.max_rows()),
+    if (p.max_vars() < like.max_vars() || p.max_rows() < like.max_rows() || p.max_eq() < like.max_eq())
+      d.problem.reserve(std::max(p.max_vars(), like.max_vars()), std::max(p.max_rows(), like.max_rows()),
                         std::max(p.max_eq(), like.max_eq()));
   }
 }
 
 template <CycleLike Cycle>
 void BasicController<Cycle>::start() {
-  if (driver_.state() == LifecycleState::unconfigured &&
-      driver_.configure() != DriverReturn::ok)
+  if (driver_.state() == LifecycleState::unconfigured && driver_.configure() != DriverReturn::ok)
     throw std::runtime_error("controller: the driver refused to configure");
   if (driver_.state() == LifecycleState::inactive && driver_.activate() != DriverReturn::ok)
     throw std::runtime_error("controller: the driver refused to activate");
   if (driver_.state() != LifecycleState::active)
-    throw std::runtime_error(std::string("controller: the driver is ") +
-                             std::string(to_string(driver_.state())) + ", expected active");
+    throw std::runtime_error(std::string("controller: the driver is ") + std::string(to_string(driver_.state())) +
+                             ", expected active");
   mode_ = Mode::running;
   next_start_ = clock_.now();
 }
@@ -125,12 +117,9 @@ void BasicController<Cycle>::stop() {
 
 template <CycleLike Cycle>
 bool BasicController<Cycle>::reactivate() {
-  if (driver_.state() == LifecycleState::active && driver_.deactivate() != DriverReturn::ok)
-    return false;
-  if (driver_.state() == LifecycleState::unconfigured && driver_.configure() != DriverReturn::ok)
-    return false;
-  if (driver_.state() != LifecycleState::inactive || driver_.activate() != DriverReturn::ok)
-    return false;
+  if (driver_.state() == LifecycleState::active && driver_.deactivate() != DriverReturn::ok) return false;
+  if (driver_.state() == LifecycleState::unconfigured && driver_.configure() != DriverReturn::ok) return false;
+  if (driver_.state() != LifecycleState::inactive || driver_.activate() != DriverReturn::ok) return false;
   mode_ = Mode::running;
   // Forget everything from before the fault: motion restarts from a fresh measurement.
   have_measured_ = false;
@@ -143,8 +132,7 @@ bool BasicController<Cycle>::reactivate() {
 }
 
 template <CycleLike Cycle>
-bool BasicController<Cycle>::command_is_safe(const VecX& command,
-                                             const VecX& measured) const noexcept {
+bool BasicController<Cycle>::command_is_safe(const VecX& command, const VecX& measured) const noexcept {
   if (command.size() != dof_ || measured.size() != dof_) return false;
   const double tol = settings_.limit_tolerance;
   for (int k = 0; k < dof_; ++k) {
@@ -163,16 +151,17 @@ bool BasicController<Cycle>::hold_setpoint(const VecX& measured, VecX& out) cons
     const double m = measured[k], s = step_[k];
     const double lo = std::max(limits_.lower[k], m - s), hi = std::min(limits_.upper[k], m + s);
     const double want = (have_cmd_ && std::isfinite(last_cmd_[k])) ? last_cmd_[k] : m;
-    if (lo <= hi) out[k] = std::clamp(want, lo, hi);
-    else possible = false;
+    if (lo <= hi)
+      out[k] = std::clamp(want, lo, hi);
+    else
+      possible = false;
     if (!std::isfinite(out[k])) possible = false;
   }
   return possible;
 }
 
 template <CycleLike Cycle>
-void BasicController<Cycle>::capture_failure(const CycleResult& r, const OperatorInput& input,
-                                             double t) noexcept {
+void BasicController<Cycle>::capture_failure(const CycleResult& r, const OperatorInput& input, double t) noexcept {
   ++counters_.failures;
   if (dumps_used_ >= static_cast<int>(dumps_.size())) return;
   FailureDump& d = dumps_[static_cast<std::size_t>(dumps_used_)];
@@ -193,8 +182,7 @@ void BasicController<Cycle>::capture_failure(const CycleResult& r, const Operato
 }
 
 template <CycleLike Cycle>
-const CycleTelemetry& BasicController<Cycle>::cycle(const OperatorInput& input,
-                                                    double input_time_s) noexcept {
+const CycleTelemetry& BasicController<Cycle>::cycle(const OperatorInput& input, double input_time_s) noexcept {
   const double start_nominal = next_start_;
   clock_.sleep_until(next_start_);
   const double t = clock_.now();
@@ -260,8 +248,7 @@ bool BasicController<Cycle>::read_state(double t) noexcept {
     if (rr != DriverReturn::ok) {
       ++counters_.read_errors;
       if (mode_ == Mode::running) mode_ = rr == DriverReturn::error ? Mode::faulted : Mode::inactive;
-    } else if (state_.position.size() != dof_ || !detail::all_finite(state_.position) ||
-               std::isnan(state_.timestamp)) {
+    } else if (state_.position.size() != dof_ || !detail::all_finite(state_.position) || std::isnan(state_.timestamp)) {
       invalid_sample = true;
     } else if (state_.timestamp > last_stamp_) {
       last_stamp_ = state_.timestamp;
@@ -299,8 +286,7 @@ bool BasicController<Cycle>::solve_command(const OperatorInput& input, double t,
         tel_.status = ControlStatus::rejected;
         ++counters_.rejected;
       }
-    } else if (r.status == CycleStatus::infeasible ||
-               r.status == CycleStatus::verification_failed ||
+    } else if (r.status == CycleStatus::infeasible || r.status == CycleStatus::verification_failed ||
                r.status == CycleStatus::solver_failure) {
       capture_failure(r, input, t);
     }
@@ -318,8 +304,10 @@ void BasicController<Cycle>::write_command(double t, bool motion) noexcept {
     last_cmd_ = cmd_.position;
     have_cmd_ = true;
     ++counters_.writes;
-    if (motion) ++counters_.motion;
-    else ++counters_.holds;
+    if (motion)
+      ++counters_.motion;
+    else
+      ++counters_.holds;
   } else {
     ++counters_.write_errors;
     mode_ = wr == DriverReturn::error ? Mode::faulted : Mode::inactive;
@@ -328,13 +316,11 @@ void BasicController<Cycle>::write_command(double t, bool motion) noexcept {
 }
 
 template <CycleLike Cycle>
-void BasicController<Cycle>::finish(std::chrono::steady_clock::time_point t0,
-                                    double start_nominal) noexcept {
+void BasicController<Cycle>::finish(std::chrono::steady_clock::time_point t0, double start_nominal) noexcept {
   tel_.measured = measured_;
   if (!have_measured_) tel_.measured.setConstant(std::numeric_limits<double>::quiet_NaN());
   tel_.command = last_cmd_;
-  tel_.cycle_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  tel_.cycle_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   cycle_times_.push(tel_.cycle_time_s);
   if (tel_.result) solve_times_.push(tel_.solve_time_s);
   const double end = clock_.now();

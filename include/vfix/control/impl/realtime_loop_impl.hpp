@@ -17,11 +17,14 @@ inline LoopSample loop_sample_like(int dof) {
 template <CycleLike Cycle>
 BasicRealtimeLoop<Cycle>::BasicRealtimeLoop(ControllerType& controller, MonotonicClock& clock,
                                             RealtimeSettings settings)
-    : controller_(controller), clock_(clock), settings_((detail::validate(settings), settings)),
+    : controller_(controller),
+      clock_(clock),
+      settings_((detail::validate(settings), settings)),
       telemetry_(settings_.telemetry_capacity,
                  detail::loop_sample_like(static_cast<int>(controller.limits().lower.size()))),
       sample_(detail::loop_sample_like(static_cast<int>(controller.limits().lower.size()))),
-      timing_(settings_.sample_capacity), cycle_time_(settings_.sample_capacity) {}
+      timing_(settings_.sample_capacity),
+      cycle_time_(settings_.sample_capacity) {}
 
 template <CycleLike Cycle>
 void BasicRealtimeLoop<Cycle>::start() {
@@ -80,8 +83,7 @@ void BasicRealtimeLoop<Cycle>::run_cycles() noexcept {
 }
 
 template <CycleLike Cycle>
-void BasicRealtimeLoop<Cycle>::record(const CycleTelemetry& tel, double target,
-                                      double woke) noexcept {
+void BasicRealtimeLoop<Cycle>::record(const CycleTelemetry& tel, double target, double woke) noexcept {
   const double latency = timing_.wake(target, woke);
   cycle_time_.push(tel.cycle_time_s);
   if (tel.deadline_missed) ++deadline_misses_;

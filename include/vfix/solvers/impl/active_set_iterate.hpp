@@ -6,19 +6,16 @@
 
 namespace vfix {
 
-inline const QpResult& ActiveSetQp::solve(const QpProblem& problem) noexcept {
-  return run(problem, {}, false, false);
-}
+inline const QpResult& ActiveSetQp::solve(const QpProblem& problem) noexcept { return run(problem, {}, false, false); }
 
-inline const QpResult& ActiveSetQp::solve(const QpProblem& problem,
-                                          std::span<const ActiveConstraint> working_set,
+inline const QpResult& ActiveSetQp::solve(const QpProblem& problem, std::span<const ActiveConstraint> working_set,
                                           bool same_hessian) noexcept {
   return run(problem, working_set, true, same_hessian);
 }
 
 inline const QpResult& ActiveSetQp::resume(const QpProblem& pb) noexcept {
-  const bool continuable = result_.status == QpStatus::solved && factorized_ &&
-                           pb.n == n_ && pb.p == p_ && pb.H.data() == h_data_;
+  const bool continuable =
+      result_.status == QpStatus::solved && factorized_ && pb.n == n_ && pb.p == p_ && pb.H.data() == h_data_;
   if (!continuable) {
     ws_.clear();
     for (int k = 0; k < q_ && k < max_vars_ + 1; ++k) ws_.push_back(act_[static_cast<std::size_t>(k)]);
@@ -26,17 +23,15 @@ inline const QpResult& ActiveSetQp::resume(const QpProblem& pb) noexcept {
   }
   iterations_ = 0;
   clear_skipped();
-  if (pb.m < 0 || pb.m > max_rows_ || pb.A.rows() < pb.m || pb.b.size() < pb.m ||
-      (pb.m > 0 && pb.A.cols() < pb.n))
+  if (pb.m < 0 || pb.m > max_rows_ || pb.A.rows() < pb.m || pb.b.size() < pb.m || (pb.m > 0 && pb.A.cols() < pb.n))
     return finish(pb, Outcome::invalid_input);
   Outcome out = iterate(pb);
   if (out == Outcome::solved && rho_ > 0.0) out = refine(pb);
   return finish(pb, out);
 }
 
-
 inline ActiveSetQp::Pick ActiveSetQp::most_violated(const QpProblem& pb, bool check_finite,
-                                                   ActiveConstraint& p) noexcept {
+                                                    ActiveConstraint& p) noexcept {
   // Step 1: the most violated constraint (slack s = cᵀx − d most negative).
   const int n = n_, m = pb.m;
   double worst = -settings_.feasibility_tolerance;
@@ -178,10 +173,8 @@ inline bool ActiveSetQp::skipped_hold(const QpProblem& pb) noexcept {
     const ActiveConstraint& ac = skipped_[static_cast<std::size_t>(k)];
     const double rhs = load_normal(pb, ac);
     const double slack = c_.head(n_).dot(x_.head(n_)) - rhs;
-    const double allowed = tol + settings_.degenerate_tolerance *
-                                     (std::abs(rhs) + c_.head(n_).cwiseAbs().sum() * xn);
-    if (ac.kind == ConstraintKind::equality ? std::abs(slack) > allowed : slack < -allowed)
-      return false;
+    const double allowed = tol + settings_.degenerate_tolerance * (std::abs(rhs) + c_.head(n_).cwiseAbs().sum() * xn);
+    if (ac.kind == ConstraintKind::equality ? std::abs(slack) > allowed : slack < -allowed) return false;
   }
   return true;
 }
@@ -216,12 +209,11 @@ inline ActiveSetQp::Outcome ActiveSetQp::refine(const QpProblem& pb) noexcept {
     }
     last_move = move;
   }
-  return stationarity <= settings_.refinement_acceptance * (1.0 + gnorm) ? Outcome::solved
-                                                                          : Outcome::max_iterations;
+  return stationarity <= settings_.refinement_acceptance * (1.0 + gnorm) ? Outcome::solved : Outcome::max_iterations;
 }
 
-inline const QpResult& ActiveSetQp::run(const QpProblem& pb, std::span<const ActiveConstraint> ws,
-                                        bool warm, bool same_hessian) noexcept {
+inline const QpResult& ActiveSetQp::run(const QpProblem& pb, std::span<const ActiveConstraint> ws, bool warm,
+                                        bool same_hessian) noexcept {
   iterations_ = 0;
   reset_active();
   if (!validate(pb)) return finish(pb, Outcome::invalid_input);
@@ -251,11 +243,21 @@ inline const QpResult& ActiveSetQp::finish(const QpProblem& pb, Outcome outcome)
   res.active.clear();
   if (outcome != Outcome::infeasible) res.conflict.clear();
   switch (outcome) {
-    case Outcome::solved: res.status = QpStatus::solved; break;
-    case Outcome::infeasible: res.status = QpStatus::infeasible; break;
-    case Outcome::max_iterations: res.status = QpStatus::max_iterations; break;
-    case Outcome::invalid_input: res.status = QpStatus::invalid_input; break;
-    case Outcome::numerical_error: res.status = QpStatus::numerical_error; break;
+    case Outcome::solved:
+      res.status = QpStatus::solved;
+      break;
+    case Outcome::infeasible:
+      res.status = QpStatus::infeasible;
+      break;
+    case Outcome::max_iterations:
+      res.status = QpStatus::max_iterations;
+      break;
+    case Outcome::invalid_input:
+      res.status = QpStatus::invalid_input;
+      break;
+    case Outcome::numerical_error:
+      res.status = QpStatus::numerical_error;
+      break;
   }
   const int n = (pb.n >= 1 && pb.n <= max_vars_) ? pb.n : 0;
   if (outcome == Outcome::invalid_input || n == 0) {

@@ -8,16 +8,13 @@ namespace vfix {
 
 inline ActiveSetQp::ActiveSetQp(int max_vars, int max_rows, int max_eq, QpSettings settings)
     : settings_(settings), max_vars_(max_vars), max_rows_(max_rows), max_eq_(max_eq) {
-  if (max_vars < 1)
-    throw std::invalid_argument("ActiveSetQp: max_vars must be >= 1, got " + std::to_string(max_vars));
-  if (max_rows < 0)
-    throw std::invalid_argument("ActiveSetQp: max_rows must be >= 0, got " + std::to_string(max_rows));
-  if (max_eq < 0)
-    throw std::invalid_argument("ActiveSetQp: max_eq must be >= 0, got " + std::to_string(max_eq));
+  if (max_vars < 1) throw std::invalid_argument("ActiveSetQp: max_vars must be >= 1, got " + std::to_string(max_vars));
+  if (max_rows < 0) throw std::invalid_argument("ActiveSetQp: max_rows must be >= 0, got " + std::to_string(max_rows));
+  if (max_eq < 0) throw std::invalid_argument("ActiveSetQp: max_eq must be >= 0, got " + std::to_string(max_eq));
   auto positive = [](double v, const char* name) {
     if (!(v > 0.0) || !std::isfinite(v))
-      throw std::invalid_argument(std::string("QpSettings.") + name +
-                                  ": expected a finite value > 0, got " + std::to_string(v));
+      throw std::invalid_argument(std::string("QpSettings.") + name + ": expected a finite value > 0, got " +
+                                  std::to_string(v));
   };
   if (settings.max_iterations < 1)
     throw std::invalid_argument("QpSettings.max_iterations: expected >= 1, got " +
@@ -66,9 +63,7 @@ inline ActiveSetQp::ActiveSetQp(int max_vars, int max_rows, int max_eq, QpSettin
 inline bool ActiveSetQp::validate(const QpProblem& pb) noexcept {
   const int n = pb.n, m = pb.m, p = pb.p;
   if (n < 1 || n > max_vars_ || m < 0 || m > max_rows_ || p < 0 || p > max_eq_) return false;
-  if (pb.H.rows() < n || pb.H.cols() < n || pb.g.size() < n || pb.lb.size() < n ||
-      pb.ub.size() < n)
-    return false;
+  if (pb.H.rows() < n || pb.H.cols() < n || pb.g.size() < n || pb.lb.size() < n || pb.ub.size() < n) return false;
   if (m > 0 && (pb.A.rows() < m || pb.A.cols() < n || pb.b.size() < m)) return false;
   if (p > 0 && (pb.E.rows() < p || pb.E.cols() < n || pb.f.size() < p)) return false;
   if (!pb.H.topLeftCorner(n, n).allFinite() || !pb.g.head(n).allFinite()) return false;

@@ -9,10 +9,14 @@ namespace vfix {
 inline std::uint8_t& ActiveSetQp::flag(const ActiveConstraint& ac) noexcept {
   const auto i = static_cast<std::size_t>(ac.index);
   switch (ac.kind) {
-    case ConstraintKind::inequality: return flag_ineq_[i];
-    case ConstraintKind::equality: return flag_eq_[i];
-    case ConstraintKind::lower_bound: return flag_lb_[i];
-    case ConstraintKind::upper_bound: return flag_ub_[i];
+    case ConstraintKind::inequality:
+      return flag_ineq_[i];
+    case ConstraintKind::equality:
+      return flag_eq_[i];
+    case ConstraintKind::lower_bound:
+      return flag_lb_[i];
+    case ConstraintKind::upper_bound:
+      return flag_ub_[i];
   }
   return flag_ineq_[i];
 }
@@ -22,9 +26,12 @@ inline bool ActiveSetQp::valid_entry(const QpProblem& pb, const ActiveConstraint
   switch (ac.kind) {
     case ConstraintKind::inequality:
       return ac.index < pb.m;  // NaN/Inf in the row: caught by the first pass of iterate()
-    case ConstraintKind::equality: return ac.index < pb.p;
-    case ConstraintKind::lower_bound: return ac.index < pb.n && std::isfinite(pb.lb[ac.index]);
-    case ConstraintKind::upper_bound: return ac.index < pb.n && std::isfinite(pb.ub[ac.index]);
+    case ConstraintKind::equality:
+      return ac.index < pb.p;
+    case ConstraintKind::lower_bound:
+      return ac.index < pb.n && std::isfinite(pb.lb[ac.index]);
+    case ConstraintKind::upper_bound:
+      return ac.index < pb.n && std::isfinite(pb.ub[ac.index]);
   }
   return false;
 }
@@ -134,8 +141,7 @@ inline void ActiveSetQp::drop(int l) noexcept {
   }
 }
 
-inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstraint& p,
-                                         double orientation) noexcept {
+inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation) noexcept {
   // ≥ form: c_p·orientation = Σ r_j c_j with r_j ≤ 0 for inequalities. Farkas weights
   // y_p = 1, y_j = −r_j (≥ 0); converted to the "row·x ≤ rhs" form of the result: the same
   // weights for inequalities and bounds (their ≤ rows are −c), negated for equalities
@@ -159,8 +165,8 @@ inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstr
   }
 }
 
-inline bool ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveConstraint& p,
-                                               double rhs, double orientation) noexcept {
+inline bool ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs,
+                                              double orientation) noexcept {
   // With y_p = 1, y_j = −σr_j: summing the rows gives eᵀx ≥ G, e = σc_p − Σσr_j c_j (≈ 0),
   // G = σd_p − Σσr_j d_j. The combination proves infeasibility when G exceeds both its own
   // round-off and what e can make up within the region of the iterates (‖x‖∞ ≤ X).
