@@ -1,12 +1,10 @@
 #!/usr/bin/env python3
-"""Compares two runs of the library exactly: property-runner golden records (--golden FILE)
-or trajectory CSVs. Words that are not numbers must be identical; numbers must agree to
---tol (absolute, scaled by max(1, |value|)). Prints how many numbers differ at all and the
-largest difference; exit 1 on the first mismatch beyond the tolerance, 0 otherwise. In a CSV
-(a first line naming the columns) the columns named by --skip are not compared: the measured
-times differ from run to run.
+"""Compares two property-runner golden records (vfix_property_runner --golden FILE) exactly:
+words that are not numbers must be identical; numbers must agree to --tol (absolute, scaled by
+max(1, |value|)). Prints how many numbers differ at all and the largest difference; exit 1 on
+the first mismatch beyond the tolerance, 0 otherwise. Trajectory CSVs: golden-compare-csv.py.
 
-    scripts/golden-compare.py OLD NEW [--tol 1e-12] [--skip solve_us,cycle_us]
+    scripts/golden-compare.py OLD NEW [--tol 1e-12]
 """
 import argparse
 import math
@@ -20,23 +18,14 @@ def number(word):
         return None
 
 
-def split(line, skipped):
-    if "," in line:
-        return [w for i, w in enumerate(line.rstrip("\n").split(",")) if i not in skipped]
-    return line.split()
-
-
-def compare(old_path, new_path, tol, skip):
+def compare(old_path, new_path, tol):
     differing = 0
     worst = 0.0
     numbers = 0
     with open(old_path) as fo, open(new_path) as fn:
-        skipped = set()
         for line_no, (lo, ln) in enumerate(zip(fo, fn), start=1):
-            if line_no == 1 and "," in lo:
-                skipped = {i for i, name in enumerate(lo.rstrip("\n").split(",")) if name in skip}
-            wo = split(lo, skipped)
-            wn = split(ln, skipped)
+            wo = lo.split()
+            wn = ln.split()
             if len(wo) != len(wn):
                 return f"{new_path}:{line_no}: {len(wn)} fields, expected {len(wo)}", differing, worst, numbers
             for a, b in zip(wo, wn):
@@ -63,9 +52,8 @@ def main():
     ap.add_argument("old")
     ap.add_argument("new")
     ap.add_argument("--tol", type=float, default=1e-12)
-    ap.add_argument("--skip", default="solve_us,cycle_us", help="CSV columns not compared")
     args = ap.parse_args()
-    error, differing, worst, numbers = compare(args.old, args.new, args.tol, set(args.skip.split(",")))
+    error, differing, worst, numbers = compare(args.old, args.new, args.tol)
     print(f"{args.new}: {numbers} numbers, {differing} not bit-identical, largest relative difference {worst:.3g}")
     if error:
         print("MISMATCH " + error)
