@@ -35,7 +35,7 @@ endforeach()
 file(GLOB realtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/test_mailbox*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/control/test_realtime*.cpp)
 set(realtime_lib control/realtime_loop.cpp control/telemetry.cpp hardware/driver.cpp
-  hardware/loopback_driver.cpp kinematics/robot_model.cpp)
+  hardware/loopback_driver.cpp kinematics/names.cpp kinematics/robot_model.cpp)
 list(TRANSFORM realtime_lib PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(vfix_tests_realtime EXCLUDE_FROM_ALL ${realtime_sources} ${realtime_lib}
   support/main.cpp support/alloc_counter.cpp)
