@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
         const int phase = r == &a ? 1 : 2;
         for (std::size_t k = 0; k < r->tip.size(); ++k) {
           const Vec3 d = (r->tip[k] - target) * 1e3;
-          std::fprintf(csv, "%s,%g,%zu,%d,%.9g,%.9g,%.9g,%.9g,%s,%.3f\n", mode_name(mode), starts_mm[i],
+          std::fprintf(csv, "%s,%g,%zu,%d,%.9g,%.9g,%.9g,%.9g,%s,%.3f\n", to_string(mode).data(), starts_mm[i],
                        k + (phase == 2 ? a.tip.size() : 0), phase, d.x(), d.y(), d.z(), d.norm(),
                        std::string(to_string(r->status[k])).c_str(), r->solve_us[k]);
         }
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
       for (CycleStatus s : a.status) holds += is_hold(s) && s != CycleStatus::dead_band;
       for (CycleStatus s : h.status) holds += is_hold(s) && s != CycleStatus::dead_band;
       if (arrive < 0 || holds > 0) ++failures;
-      std::printf("%-9s %8.1f %8d %14.3e %14.3e %10.2f %10.2f%s\n", mode_name(mode), starts_mm[i], arrive,
+      std::printf("%-9s %8.1f %8d %14.3e %14.3e %10.2f %10.2f%s\n", to_string(mode).data(), starts_mm[i], arrive,
                   arrival_err * 1e3, pushed * 1e3, stats(solve_us).median, stats(cycle_us).median,
                   holds ? "  (holds!)" : "");
     }

@@ -68,13 +68,13 @@ int main(int argc, char** argv) {
         for (std::size_t k = 0; k < r->axis.size(); ++k) {
           const Vec3& ax = r->axis[k];
           holds += is_hold(r->status[k]) && r->status[k] != CycleStatus::dead_band;
-          std::fprintf(csv, "%s,%g,%zu,%d,%.9f,%.9f,%.9f,%.9g,%s,%.3f\n", mode_name(mode), start_deg[i],
+          std::fprintf(csv, "%s,%g,%zu,%d,%.9f,%.9f,%.9f,%.9g,%s,%.3f\n", to_string(mode).data(), start_deg[i],
                        k + (phase == 2 ? a.axis.size() : 0), phase, ax.x(), ax.y(), ax.z(), err_deg(ax),
                        std::string(to_string(r->status[k])).c_str(), r->solve_us[k]);
         }
       }
       if (arrive < 0 || holds > 0) ++failures;
-      std::printf("%-9s %9.0f %8d %15.3e %15.3e %10.2f %10.2f%s\n", mode_name(mode), start_deg[i], arrive,
+      std::printf("%-9s %9.0f %8d %15.3e %15.3e %10.2f %10.2f%s\n", to_string(mode).data(), start_deg[i], arrive,
                   err_deg(a.axis.back()), pushed, stats(solve_us).median, stats(cycle_us).median,
                   holds ? "  (holds!)" : "");
     }

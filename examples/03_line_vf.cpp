@@ -54,13 +54,13 @@ int main(int argc, char** argv) {
       if (arrive < 0 && r.residual[k] <= 0.1 * eps) arrive = static_cast<int>(k) + 1;
       if (arrive >= 0) worst_after = std::max(worst_after, d);
       holds += is_hold(r.status[k]) && r.status[k] != CycleStatus::dead_band;
-      std::fprintf(csv, "%s,%zu,%.9f,%.9f,%.6f,%.9f,%s,%.3f\n", mode_name(mode), k, r.tip[k].x() * 1e3,
+      std::fprintf(csv, "%s,%zu,%.9f,%.9f,%.6f,%.9f,%s,%.3f\n", to_string(mode).data(), k, r.tip[k].x() * 1e3,
                    r.tip[k].y() * 1e3, d * 1e6, (r.tip[k] - p0).dot(dir) * 1e3,
                    std::string(to_string(r.status[k])).c_str(), r.solve_us[k]);
     }
     const double travel = (r.tip.back() - r.tip[static_cast<std::size_t>(std::max(arrive, 1) - 1)]).dot(dir);
     if (arrive < 0 || holds > 0) ++failures;
-    std::printf("%-9s %8d %16.4f %14.3f %12.4f %10.2f %10.2f%s\n", mode_name(mode), arrive, worst_after * 1e6,
+    std::printf("%-9s %8d %16.4f %14.3f %12.4f %10.2f %10.2f%s\n", to_string(mode).data(), arrive, worst_after * 1e6,
                 travel * 1e3, dist(r.tip.back()) * 1e6, stats(r.solve_us).median, stats(r.cycle_us).median,
                 holds ? "  (holds!)" : "");
   }

@@ -59,11 +59,12 @@ int main(int argc, char** argv) {
         }
       }
       holds += is_hold(r.status[k]) && r.status[k] != CycleStatus::dead_band;
-      std::fprintf(csv, "%s,%zu,%.9f,%.9f,%.9f,%.9g,%.6f,%s,%.3f\n", mode_name(mode), k, r.axis[k].x(), r.axis[k].y(),
-                   r.axis[k].z(), o, azimuth(r.axis[k]), std::string(to_string(r.status[k])).c_str(), r.solve_us[k]);
+      std::fprintf(csv, "%s,%zu,%.9f,%.9f,%.9f,%.9g,%.6f,%s,%.3f\n", to_string(mode).data(), k, r.axis[k].x(),
+                   r.axis[k].y(), r.axis[k].z(), o, azimuth(r.axis[k]), std::string(to_string(r.status[k])).c_str(),
+                   r.solve_us[k]);
     }
     if (arrive < 0 || holds > 0) ++failures;
-    std::printf("%-9s %8d %20.3e %16.4f %10.2f %10.2f%s\n", mode_name(mode), arrive, worst,
+    std::printf("%-9s %8d %20.3e %16.4f %10.2f %10.2f%s\n", to_string(mode).data(), arrive, worst,
                 turn_cycles ? turned / turn_cycles : 0.0, stats(r.solve_us).median, stats(r.cycle_us).median,
                 holds ? "  (holds!)" : "");
   }

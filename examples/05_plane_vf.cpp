@@ -51,16 +51,16 @@ int main(int argc, char** argv) {
         const double off = nrm.dot(r.tip[k] - p0);
         worst = std::max(worst, side == PlaneSide::on ? std::abs(off) : off);
         holds += is_hold(r.status[k]) && r.status[k] != CycleStatus::dead_band;
-        std::fprintf(csv, "%s,%s,%zu,%.9f,%.9f,%.9f,%.6f,%.9f,%s,%.3f\n", mode_name(mode), side_name, k,
+        std::fprintf(csv, "%s,%s,%zu,%.9f,%.9f,%.9f,%.6f,%.9f,%s,%.3f\n", to_string(mode).data(), side_name, k,
                      (r.tip[k] - p0).x() * 1e3, (r.tip[k] - p0).y() * 1e3, (r.tip[k] - p0).z() * 1e3, off * 1e6,
                      (r.tip[k] - p0).dot(in_plane.normalized()) * 1e3, std::string(to_string(r.status[k])).c_str(),
                      r.solve_us[k]);
       }
       const Vec3 moved = r.tip.back() - p0;
       if (holds > 0) ++failures;
-      std::printf("%-9s %-6s %16.4f %9.3f(%6.3f) %16.4f %10.2f %10.2f%s\n", mode_name(mode), side_name, worst * 1e6,
-                  moved.dot(in_plane.normalized()) * 1e3, in_plane.norm() * cycles * 1e3, moved.dot(nrm) * 1e6,
-                  stats(r.solve_us).median, stats(r.cycle_us).median, holds ? "  (holds!)" : "");
+      std::printf("%-9s %-6s %16.4f %9.3f(%6.3f) %16.4f %10.2f %10.2f%s\n", to_string(mode).data(), side_name,
+                  worst * 1e6, moved.dot(in_plane.normalized()) * 1e3, in_plane.norm() * cycles * 1e3,
+                  moved.dot(nrm) * 1e6, stats(r.solve_us).median, stats(r.cycle_us).median, holds ? "  (holds!)" : "");
     }
   }
   std::fclose(csv);

@@ -52,14 +52,15 @@ int main(int argc, char** argv) {
       const Vec3 d = r.tip[k] - c;
       const double arc = std::atan2(d.x(), -d.z()) / kDeg;
       holds += is_hold(r.status[k]) && r.status[k] != CycleStatus::dead_band;
-      std::fprintf(csv, "%s,%zu,%.9f,%.9f,%.9f,%.6f,%.6f,%s,%.3f\n", mode_name(mode), k, (r.tip[k] - tip0).x() * 1e3,
-                   (r.tip[k] - tip0).y() * 1e3, (r.tip[k] - tip0).z() * 1e3, e * 1e6, arc,
+      std::fprintf(csv, "%s,%zu,%.9f,%.9f,%.9f,%.6f,%.6f,%s,%.3f\n", to_string(mode).data(), k,
+                   (r.tip[k] - tip0).x() * 1e3, (r.tip[k] - tip0).y() * 1e3, (r.tip[k] - tip0).z() * 1e3, e * 1e6, arc,
                    std::string(to_string(r.status[k])).c_str(), r.solve_us[k]);
     }
     const Vec3 d = r.tip.back() - c;
     if (holds > 0) ++failures;
-    std::printf("%-9s %18.4f %12.3f %10.2f %10.2f%s\n", mode_name(mode), worst * 1e6, std::atan2(d.x(), -d.z()) / kDeg,
-                stats(r.solve_us).median, stats(r.cycle_us).median, holds ? "  (holds!)" : "");
+    std::printf("%-9s %18.4f %12.3f %10.2f %10.2f%s\n", to_string(mode).data(), worst * 1e6,
+                std::atan2(d.x(), -d.z()) / kDeg, stats(r.solve_us).median, stats(r.cycle_us).median,
+                holds ? "  (holds!)" : "");
   }
   std::fclose(csv);
   std::printf("paper: Fig. 15(b) shows the tip moving on the sphere (no figure of merit given)\n");

@@ -92,12 +92,12 @@ int main(int argc, char** argv) {
         worst_apex = std::max(worst_apex, apex_err);
         worst_cone = std::max(worst_cone, std::abs(cone_err));
         holds += is_hold(r.status[k]) && r.status[k] != CycleStatus::dead_band;
-        std::fprintf(csv, "%s,%s,%zu,%.9f,%.9f,%.9f,%.6f,%.9g,%.6f,%s,%.3f\n", st.robot_name, mode_name(mode), k,
+        std::fprintf(csv, "%s,%s,%zu,%.9f,%.9f,%.9f,%.6f,%.9g,%.6f,%s,%.3f\n", st.robot_name, to_string(mode).data(), k,
                      r.axis[k].x(), r.axis[k].y(), r.axis[k].z(), apex_err * 1e6, cone_err / kDeg, az / kDeg,
                      std::string(to_string(r.status[k])).c_str(), r.solve_us[k]);
       }
       if (holds > 0) ++failures;
-      std::printf("%-9s %-9s %9.1f %14.4e %16.4e %12.3f %10.2f %10.2f%s\n", st.robot_name, mode_name(mode),
+      std::printf("%-9s %-9s %9.1f %14.4e %16.4e %12.3f %10.2f %10.2f%s\n", st.robot_name, to_string(mode).data(),
                   st.gamma / kDeg, worst_apex * 1e6, worst_cone / kDeg, swept / kDeg, stats(r.solve_us).median,
                   stats(r.cycle_us).median, holds ? "  (holds!)" : "");
     }

@@ -159,16 +159,4 @@ std::vector<std::unique_ptr<Fixture>> one(Args&&... args) {
   return v;
 }
 
-inline const char* mode_name(SolveMode m) {
-  switch (m) {
-    case SolveMode::linear:
-      return "linear";
-    case SolveMode::nonlinear:
-      return "nonlinear";
-    case SolveMode::exact:
-      return "exact";
-  }
-  return "?";
-}
-
 }  // namespace vfix::examples

@@ -134,10 +134,7 @@ void bind_config(py::module_& m) {
   SettingsClass<CycleConfig> c(m, "CycleConfig", "Settings of one control cycle (see docs/cycle.md); SI units");
   c.real("dt", &CycleConfig::dt, "cycle period [s]")
       .custom(
-          "mode",
-          [](const CycleConfig& k) {
-            return k.mode == SolveMode::linear ? "linear" : k.mode == SolveMode::exact ? "exact" : "nonlinear";
-          },
+          "mode", [](const CycleConfig& k) { return std::string(to_string(k.mode)); },
           [](CycleConfig& k, py::handle v) {
             k.mode = to_choice<SolveMode>(
                 v, "CycleConfig.mode",

@@ -34,6 +34,18 @@ std::string_view to_string(CycleStatus s) noexcept {
   return "unknown";
 }
 
+std::string_view to_string(SolveMode m) noexcept {
+  switch (m) {
+    case SolveMode::linear:
+      return "linear";
+    case SolveMode::nonlinear:
+      return "nonlinear";
+    case SolveMode::exact:
+      return "exact";
+  }
+  return "unknown";
+}
+
 namespace {
 
 const CycleConfig& checked(const CycleConfig& c) {

@@ -340,16 +340,4 @@ inline std::vector<std::unique_ptr<Fixture>> list(std::unique_ptr<Fixture> a, st
   return v;
 }
 
-inline const char* mode_name(SolveMode m) {
-  switch (m) {
-    case SolveMode::linear:
-      return "linear";
-    case SolveMode::nonlinear:
-      return "nonlinear";
-    case SolveMode::exact:
-      return "exact";
-  }
-  return "?";
-}
-
 }  // namespace vfix::ptest

@@ -105,10 +105,10 @@ TEST_CASE("the cycle does not allocate after setup (linear and exact mode)", "[p
         }
         allocations = scope.count();
       }
-      INFO(mode_name(mode) << " " << sc.name << ": ok " << status_count[1] << ", dead band " << status_count[2]
-                           << ", infeasible " << status_count[3] << ", verification failed " << status_count[4]
-                           << ", solver failure " << status_count[5] << ", invalid " << status_count[6]
-                           << "; corrections " << corrections << ", rounds " << rounds);
+      INFO(to_string(mode).data() << " " << sc.name << ": ok " << status_count[1] << ", dead band " << status_count[2]
+                                  << ", infeasible " << status_count[3] << ", verification failed " << status_count[4]
+                                  << ", solver failure " << status_count[5] << ", invalid " << status_count[6]
+                                  << "; corrections " << corrections << ", rounds " << rounds);
       CHECK(allocations == 0);
       CHECK(status_count[static_cast<int>(CycleStatus::invalid_input)] > 0);
       CHECK(status_count[static_cast<int>(CycleStatus::solver_failure)] == 0);

@@ -76,7 +76,7 @@ TEST_CASE("fixture_allowance is the form's stated error for every primitive, for
         const ToolState s = state_at(robot, random_q(rng, robot));
         const Geometry g = satisfied_geometry(rng, prim, s);
         const auto f = make_fixture(g, o);
-        INFO(name(prim) << " " << mode_name(mode) << " variant " << variant);
+        INFO(name(prim) << " " << to_string(mode).data() << " variant " << variant);
         const double got = acceptance_threshold(fixture_allowance(*f, s, cfg), cfg);
         const double expected = allowance(g, *f, mode, cfg);
         REQUIRE(got == Approx(expected).epsilon(1e-12).margin(1e-18));

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -205,7 +206,7 @@ TEST_CASE("dead band and norm bound", "[problem]") {
     in.linear = Vec3(1, 2, 3);
     in.angular = Vec3(0.3, -0.1, 0.2);
     const CycleResult& r2 = s2.step(q, in);
-    INFO(mode_name(mode));
+    INFO(to_string(mode).data());
     REQUIRE(r2.status == CycleStatus::ok);
     CHECK(r2.dq.norm() <= 4e-6 * (1 + 1e-6));
     CHECK(r2.dq.norm() >= 4e-6 * (1 - 1e-3));  // the bound is active, not over-tight
@@ -350,7 +351,7 @@ TEST_CASE("a violated fixture is brought back as fast as the limits allow, never
       in.linear = Vec3(-1e-5, 0, 0);  // the operator pulls away: must not win
       while (prev > 1e-10 && cycles < 2000) {
         const CycleResult& r = solver.step(q, in);
-        INFO(mode_name(mode) << " rec " << rec << " cycle " << cycles);
+        INFO(to_string(mode).data() << " rec " << rec << " cycle " << cycles);
         REQUIRE(r.status == CycleStatus::ok);
         REQUIRE(r.recovering);
         REQUIRE(r.residuals[0] < prev);
@@ -366,7 +367,7 @@ TEST_CASE("a violated fixture is brought back as fast as the limits allow, never
         prev = r.residuals[0];
         ++cycles;
       }
-      INFO(mode_name(mode) << " rec " << rec);
+      INFO(to_string(mode).data() << " rec " << rec);
       CHECK(std::abs(cycles - (rec > 0 ? 500 : 100)) <= 1);
     }
   }
@@ -393,7 +394,7 @@ TEST_CASE("conflicting stacks hold still and name both fixtures", "[problem]") {
       VecX q = VecX::Zero(6);
       OperatorInput in;
       in.linear = Vec3(1e-6, 0, 0);
-      INFO(mode_name(mode) << " kind " << kind);
+      INFO(to_string(mode).data() << " kind " << kind);
       int first = -1;
       for (int k = 0; k < 10; ++k) {
         const CycleResult& r = solver.step(q, in);
@@ -440,7 +441,7 @@ TEST_CASE("a consistent violated stack recovers without conflict", "[problem]") 
     int k = 0;
     for (; k < 1000; ++k) {
       const CycleResult& r = solver.step(q, OperatorInput{});
-      INFO(mode_name(mode) << " cycle " << k);
+      INFO(to_string(mode).data() << " cycle " << k);
       REQUIRE(r.status == CycleStatus::ok);
       q += r.dq;
       if (r.residuals[0] <= 1e-12 && r.residuals[1] <= 1e-12) break;
@@ -559,7 +560,7 @@ TEST_CASE("a joint outside its limits comes back as fast as the hard fixtures al
     CycleConfig cfg;
     cfg.mode = mode;
     CycleSolver solver(robot, list(std::make_unique<DotFixture>(tip, 1e-6)), cfg);
-    INFO(mode_name(mode));
+    INFO(to_string(mode).data());
     for (int k = 0; k < 200; ++k) {
       const CycleResult& r = solver.step(q, OperatorInput{});
       REQUIRE(r.status == CycleStatus::ok);
@@ -579,4 +580,13 @@ TEST_CASE("a joint outside its limits comes back as fast as the hard fixtures al
   CHECK(r.status == CycleStatus::ok);
   CHECK(r.dq[0] <= 1e-6 * 0.04 + 1e-12);
   CHECK(r.dq[0] >= -1.1e-6);
+}
+
+TEST_CASE("to_string(SolveMode): the words of the scenario format, null-terminated") {
+  using vfix::SolveMode;
+  CHECK(vfix::to_string(SolveMode::linear) == "linear");
+  CHECK(vfix::to_string(SolveMode::nonlinear) == "nonlinear");
+  CHECK(vfix::to_string(SolveMode::exact) == "exact");
+  for (SolveMode m : {SolveMode::linear, SolveMode::nonlinear, SolveMode::exact})
+    CHECK(std::strlen(vfix::to_string(m).data()) == vfix::to_string(m).size());  // printf("%s") is safe
 }

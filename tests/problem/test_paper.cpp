@@ -77,7 +77,7 @@ TEST_CASE("paper Figs. 6-7: dot VF from 0.5, 3 and 7 mm", "[problem][paper]") {
       CycleSolver solver(robot, list(std::make_unique<DotFixture>(target, eps)), cfg);
       const double theta = static_cast<const DotFixture&>(solver.fixture(0)).facets().coverage_angle;
       const Run a = run(solver, q0, 2500, [](const ToolState&) { return OperatorInput{}; });
-      INFO(mode_name(mode) << " start " << start_mm << " mm");
+      INFO(to_string(mode).data() << " start " << start_mm << " mm");
       CHECK(a.holds == 0);
       // arrival: inside the form; the error is never more than the form allows (paper: 1e-4 mm
       // nonlinear, 0.2 mm linear; ours: ε(1 + 1e-6) exact/nonlinear, ε/cos θ linear)
@@ -119,7 +119,7 @@ TEST_CASE("paper Figs. 9-10: direction VF from 20, 60 and 120 degrees", "[proble
       CycleSolver solver(robot, list(std::make_unique<DirectionFixture>(target, eps)), cfg);
       const double theta = static_cast<const DirectionFixture&>(solver.fixture(0)).facets().coverage_angle;
       const Run a = run(solver, q0, 2500, [](const ToolState&) { return OperatorInput{}; });
-      INFO(mode_name(mode) << " start " << start_deg << " deg");
+      INFO(to_string(mode).data() << " start " << start_deg << " deg");
       CHECK(a.holds == 0);
       // turning at 1 rad/s: start angle / 1 mrad per cycle, to within a few cycles
       const double expected = (start_deg * kDeg - eps) / 1e-3;
@@ -153,7 +153,7 @@ TEST_CASE("paper Fig. 11: line VF on the three-link arm", "[problem][paper]") {
       in.linear = wanted;
       return in;
     });
-    INFO(mode_name(mode));
+    INFO(to_string(mode).data());
     CHECK(r.holds == 0);
     for (std::size_t k = 10; k < r.tip.size(); ++k) REQUIRE(r.residual[k] <= 0.04 * eps + 1.1e-8);
     // the tip moves along the line at the input's component along it
@@ -176,7 +176,7 @@ TEST_CASE("paper Fig. 12: spin VF at 2 degrees per cycle", "[problem][paper]") {
       in.angular = 2.0 * kDeg * Vec3::UnitZ();
       return in;
     });
-    INFO(mode_name(mode));
+    INFO(to_string(mode).data());
     CHECK(r.holds == 0);
     for (std::size_t k = 10; k < r.axis.size(); ++k) {
       REQUIRE(std::abs(std::asin(r.axis[k].z())) <= eps + 1e-9);  // perpendicular to L within ε
@@ -202,7 +202,7 @@ TEST_CASE("paper Fig. 14: plane VF, the motion's normal component vanishes", "[p
       in.linear = wanted;
       return in;
     });
-    INFO(mode_name(mode));
+    INFO(to_string(mode).data());
     CHECK(r.holds == 0);
     for (const Vec3& t : r.tip) REQUIRE(std::abs(nrm.dot(t - p0)) <= eps + 1.1e-8);
     // once on the boundary (ε/|normal part| ≈ 4 cycles), every step is the in-plane part
@@ -231,7 +231,7 @@ TEST_CASE("paper Fig. 15: sphere VF on the surface (eps6 = 0)", "[problem][paper
       in.linear = Vec3(5e-6, 0, 0);
       return in;
     });
-    INFO(mode_name(mode));
+    INFO(to_string(mode).data());
     CHECK(r.holds == 0);
     // on the surface within ε (+ the cutting planes' 1e-6 R in exact mode, + slack)
     for (const Vec3& t : r.tip) REQUIRE(std::abs((t - c).norm() - R) <= eps + 1e-6 * R + 1.1e-8);
@@ -256,7 +256,7 @@ TEST_CASE("paper Fig. 16: RCM cone VF, tip fixed while the axis sweeps the cone"
       in.angular = 0.2e-3 * (ld - ld.dot(s.axis) * s.axis);
       return in;
     });
-    INFO(mode_name(mode));
+    INFO(to_string(mode).data());
     CHECK(r.holds == 0);
     const double apex_allow = mode == SolveMode::linear ? eps / std::cos(0.3) : eps * (1 + 1e-6);
     for (std::size_t k = 0; k < r.tip.size(); ++k) {

@@ -54,7 +54,7 @@ TEST_CASE("primitive battery: a satisfied hard fixture stays within its toleranc
           cfg.mode = mode;
           CycleSolver solver(rc.model, list(make_fixture(g)), cfg);
           const double allow = allowance(g, solver.fixture(0), mode, cfg);
-          INFO(rc.name << " " << name(prim) << " " << mode_name(mode) << " case " << c);
+          INFO(rc.name << " " << name(prim) << " " << to_string(mode).data() << " case " << c);
           REQUIRE(solver.fixture(0).residual(s0) <= 1e-12);
           for (int k = 0; k < 6; ++k) {
             const OperatorInput in = random_push(rng, rc.lin, rc.ang);
@@ -103,7 +103,7 @@ TEST_CASE("primitive battery: the step is invariant under a change of base frame
         cfg.mode = mode;
         CycleSolver a(robot, list(make_fixture(g)), cfg);
         CycleSolver b(moved, list(make_fixture(g.moved(T))), cfg);
-        INFO(name(prim) << " " << mode_name(mode) << " case " << c);
+        INFO(name(prim) << " " << to_string(mode).data() << " case " << c);
         for (int k = 0; k < 4; ++k) {
           const OperatorInput in = random_push(rng, 5e-6, 1e-4);
           OperatorInput in_b;

@@ -29,6 +29,8 @@ enum class SolveMode {
   nonlinear,  ///< norm constraints with NLopt SLSQP
   exact       ///< QP + tangent cutting planes until the nonlinear tolerance holds
 };
+/// "linear", "nonlinear", "exact" (a literal: data() is null-terminated).
+std::string_view to_string(SolveMode m) noexcept;
 
 enum class CycleStatus {
   not_run,

@@ -929,10 +929,9 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
         ++sum.feasible_cycles;
         if (is_hold(r.status) && r.status != CycleStatus::dead_band) {
           ++sum.feasible_holds[static_cast<std::size_t>(r.status)];
-          static const char* mode_names[] = {"linear", "nonlinear", "exact"};
           const std::string cause = std::string(vfix::to_string(r.status)) + "/qp " +
                                     std::string(vfix::to_string(r.qp_status)) + "/" +
-                                    mode_names[static_cast<int>(cfg.mode)] + "/input " + in_how;
+                                    std::string(vfix::to_string(cfg.mode)) + "/input " + in_how;
           if ((r.status == CycleStatus::infeasible || r.status == CycleStatus::solver_failure) &&
               !opt.dump_dir.empty()) {
             const std::string path =
