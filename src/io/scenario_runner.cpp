@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "phase_recorder.hpp"
+#include "realtime_run.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
 #include "vfix/io/scenario_checks.hpp"
 #include "vfix/problem/tool_probe.hpp"
@@ -48,6 +49,7 @@ struct RunSetup {
   std::vector<OperatorInputGenerator> inputs;
   std::optional<LoopbackDriver> driver;
   SimulatedClock still_clock;
+  MonotonicClock wall_clock;  // RunOptions::realtime
   Clock* clock;
   std::optional<Controller> controller;
   TrajectoryLayout layout;
@@ -68,7 +70,9 @@ RunSetup::RunSetup(const Scenario& s, const RunOptions& options)
     : model(load_robot(s)),
       q0(initial_positions(s, model)),
       config(make_cycle_config(s)),
-      clock(options.clock != nullptr ? options.clock : &still_clock) {
+      clock(options.realtime           ? &wall_clock
+            : options.clock != nullptr ? options.clock
+                                       : &still_clock) {
   if (options.every < 1) throw std::invalid_argument("run_scenario: every must be at least 1");
   if (options.failure_capacity < 0) throw std::invalid_argument("run_scenario: failure_capacity must be >= 0");
   solvers.reserve(s.phases.size());
@@ -114,7 +118,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 /// into the report.
 class PhaseLoop {
  public:
-  PhaseLoop(const Scenario& s, RunSetup& setup, const RunOptions& options, std::chrono::steady_clock::time_point t0)
+  PhaseLoop(const Scenario& s, RunSetup& setup, const RunOptions& options, std::chrono::steady_clock::time_point t0,
+            detail::RealtimeRun* realtime)
       : s_(s),
         setup_(setup),
         options_(options),
@@ -124,15 +129,16 @@ class PhaseLoop {
         active_(setup.layout.fixture_labels.size()),
         q_row_(setup.q0),
         total_(s.total_cycles()),
-        progress_step_(std::max<std::int64_t>(1, total_ / kProgressSteps)) {}
+        progress_step_(std::max<std::int64_t>(1, total_ / kProgressSteps)),
+        realtime_(realtime) {}
 
   std::vector<PhaseReport> run() {
     std::vector<PhaseReport> phases;
     Controller& ctl = *setup_.controller;
-    ctl.start();
+    realtime_ ? realtime_->start() : ctl.start();
     ToolState current = probe_.at(setup_.q0);  // the tool before the next cycle (what the input sees)
     for (std::size_t p = 0; p < s_.phases.size(); ++p) {
-      if (p > 0) ctl.set_cycle_solver(&setup_.solvers[p]);
+      if (p > 0 && !realtime_) ctl.set_cycle_solver(&setup_.solvers[p]);  // else the control thread
       OperatorInputGenerator& input = setup_.inputs[p];
       input.start(current);
       detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p]);
@@ -148,15 +154,11 @@ class PhaseLoop {
   void cycle(const PhaseSpec& phase, OperatorInputGenerator& input, detail::PhaseRecorder& recorder,
              ToolState& current) {
     Controller& ctl = *setup_.controller;
-    if (options_.paced) setup_.clock->sleep_until(ctl.next_cycle_time());
-    const double t = std::max(ctl.next_cycle_time(), setup_.clock->now());
-    const OperatorInput in = input.next(current);
-    const CycleTelemetry& tel = ctl.cycle(in, t);
-    // The joints after the cycle: the set-point written, else the measured position.
-    if (tel.wrote)
-      q_row_ = tel.command;
-    else if (tel.measured.allFinite())
-      q_row_ = tel.measured;
+    if (options_.paced && !realtime_) setup_.clock->sleep_until(ctl.next_cycle_time());
+    const double t = realtime_ ? 0.0 : std::max(ctl.next_cycle_time(), setup_.clock->now());
+    OperatorInput in = input.next(current);  // wall clock: keeps the tremor in step; `in` becomes the cycle's
+    const CycleTelemetry& tel = realtime_ ? realtime_->next(in) : ctl.cycle(in, t);
+    detail::update_row_joints(tel, q_row_);
     current = probe_.at(q_row_);
     const std::string& conflict = recorder.record(tel, current, residuals_, active_);
     if (cycle_ % options_.every == 0 && !options_.sinks.empty()) write_row(phase, tel, in, input, current, conflict);
@@ -201,6 +203,7 @@ class PhaseLoop {
   std::int64_t cycle_ = 0;
   std::int64_t total_;
   std::int64_t progress_step_;
+  detail::RealtimeRun* realtime_;  // null: the controller runs on this thread
 };
 
 TimingStats in_microseconds(TimingStats s) {
@@ -244,8 +247,14 @@ RunReport run_scenario(const Scenario& scenario, const RunOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   RunSetup setup(scenario, options);
   for (TrajectorySink* sink : options.sinks) sink->begin(setup.layout);
+  std::optional<detail::RealtimeRun> realtime;
+  if (options.realtime)
+    realtime.emplace(detail::RealtimeRunParts{scenario, setup.model, setup.config, setup.q0, *setup.controller,
+                                              setup.wall_clock, setup.solvers, setup.inputs},
+                     options);
   RunReport report;
-  report.phases = PhaseLoop(scenario, setup, options, t0).run();
+  report.phases = PhaseLoop(scenario, setup, options, t0, realtime ? &*realtime : nullptr).run();
+  if (realtime) realtime->finish(report);
   for (TrajectorySink* sink : options.sinks) sink->end();
   summarize(scenario, setup, report);
   report.wall_s = seconds_since(t0);

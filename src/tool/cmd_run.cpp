@@ -16,8 +16,6 @@
 #include "realtime_summary.hpp"
 #include "run_summary.hpp"
 #include "vfix/control/failure_dump.hpp"
-#include "vfix/control/measured_clock.hpp"
-#include "vfix/control/realtime_loop.hpp"
 #include "vfix/io/run_report_json.hpp"
 #include "vfix/io/scenario_runner.hpp"
 
@@ -45,8 +43,8 @@ const CommandSpec kRunSpec{
      {"strict", "", "exit 1 when any cycle held or a hard fixture was violated; unit slips are errors"},
      {"dump-failures", "DIR", "write each failing cycle's QP as DIR/cycle_<n>.json (vfix qp replays it)"},
      {"realtime", "",
-      "pace the cycles by the wall clock (the run takes its duration); report period, wake-up latency, "
-      "deadline misses"}}};
+      "run the controller on a wall-clock loop thread, the inputs from an input thread (the run takes its "
+      "duration); report period, wake-up latency, deadline and input misses"}}};
 
 void draw_progress(const RunProgress& p) {
   const int width = 30;
@@ -128,14 +126,11 @@ int cmd_run(const ArgList& args) {
   TrajectoryTable table;
   bool progress_drawn = false;
   RunOptions options = run_options(a, csv, page, table, progress_drawn);
-  std::optional<MeasuredClock> wall;
-  if (a.flag("realtime")) {
-    options.clock = &wall.emplace(static_cast<std::size_t>(s.total_cycles()));
-    options.paced = true;
-    const SchedulingReport sched = apply_realtime_settings({.priority = kRealtimePriority, .lock_memory = true});
-    if (!a.flag("quiet")) std::fprintf(stderr, "vfix run: --realtime: %s\n", sched.message.c_str());
-  }
+  options.realtime = a.flag("realtime");
+  options.realtime_settings = {.priority = kRealtimePriority, .lock_memory = true};
   const RunReport report = run_scenario(s, options);
+  if (report.realtime && !a.flag("quiet"))
+    std::fprintf(stderr, "vfix run: --realtime: %s\n", report.scheduling.c_str());
   if (const auto html = a.value("html")) write_html_page(*html, s, table, &report);
   if (!csv && !page && !a.flag("quiet") && !a.flag("json"))
     std::fprintf(stderr, "vfix run: note: no --out given, the trajectory is not written\n");
@@ -146,10 +141,10 @@ int cmd_run(const ArgList& args) {
   if (const auto dir = a.value("dump-failures")) dump_failures(*dir, report);
   if (a.flag("json")) {
     const std::string json = run_report_to_json(report);
-    std::cout << (wall ? with_realtime_json(json, wall->timing(), report) : json) << "\n";
+    std::cout << (report.realtime ? with_realtime_json(json, report) : json) << "\n";
   } else if (!a.flag("quiet"))
     print_run_summary(stdout, report);
-  if (wall && !a.flag("json") && !a.flag("quiet")) print_realtime_summary(stdout, wall->timing(), report);
+  if (report.realtime && !a.flag("json") && !a.flag("quiet")) print_realtime_summary(stdout, report);
   return a.flag("strict") ? strict_verdict(report) : 0;
 }
 

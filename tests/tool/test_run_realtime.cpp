@@ -1,15 +1,20 @@
-// `vfix run --realtime`: the run takes its real duration, the JSON gains the wall-clock timing,
-// and the trajectory is the simulated-clock run's, cycle for cycle: on the ideal loopback driver
-// time enters a cycle only through the watchdogs, so unless one fired, every column but the
-// times is equal to the last digit.
+// `vfix run --realtime` / RunOptions::realtime: the controller on the wall-clock loop thread, the
+// operator on an input thread, the telemetry through the ring. The run takes its real duration,
+// the JSON gains the loop's timing, and without an input missed or a watchdog fired (a late cycle
+// does not matter) the trajectory is the simulated-clock run's byte for byte (every CSV column but the measured times), for open-
+// and closed-loop inputs, tremor and phase switches alike. A stalled operator: the cycles miss
+// their inputs, the watchdog holds, and the run resumes when the operator catches up.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tool_runner.hpp"
 #include "vfix/io/csv.hpp"
+#include "vfix/io/scenario_runner.hpp"
 
 using vfix::test::read_text;
 using vfix::test::run_tool;
@@ -18,15 +23,37 @@ using vfix::test::write_text;
 
 namespace {
 
-/// 0.5 s at 1 kHz: a dot 0.5 mm away pulls the tip in while the operator pushes along +y.
-std::string short_scenario() {
-  const auto path = temp_dir() / "realtime_short.yaml";
+std::string scenario_file(const std::string& name, const std::string& phases) {
+  const auto path = temp_dir() / (name + ".yaml");
   write_text(path, "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
                        "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\ncontrol:\n  rate_hz: 1000\n"
-                       "phases:\n  - name: push\n    duration: 0.5\n    fixtures:\n"
-                       "      - {type: dot, label: target, point: [0.0005, -0.699, -0.015], epsilon: 1.0e-5}\n"
-                       "    input: {kind: velocity, linear: [0, 0.001, 0]}\n");
+                       "phases:\n" +
+                       phases);
   return path.string();
+}
+
+/// 0.5 s at 1 kHz: a dot 0.5 mm away pulls the tip in while the operator pushes along +y.
+std::string open_loop_scenario() {
+  return scenario_file("realtime_open",
+                       "  - name: push\n    duration: 0.5\n    fixtures:\n"
+                       "      - {type: dot, label: target, point: [0.0005, -0.699, -0.015], "
+                       "epsilon: 1.0e-5}\n"
+                       "    input: {kind: velocity, linear: [0, 0.001, 0]}\n");
+}
+
+/// 0.4 s in three phases: toward a goal with tremor, a circle (both steered by the tool state
+/// on the control thread), then a push against a plane.
+std::string closed_loop_scenario() {
+  return scenario_file(
+      "realtime_closed",
+      "  - name: approach\n    duration: 0.15\n"
+      "    input: {kind: toward, target: [0.001, -0.699, -0.016], speed: 0.002,\n"
+      "            tremor: {amplitude: 1.0e-4, frequency: 9.0, seed: 3}}\n"
+      "  - name: circle\n    duration: 0.15\n"
+      "    input: {kind: circle, center: [0.001, -0.699, -0.016], normal: [0, 0, 1], radius: 0.0005, period: 0.1}\n"
+      "  - name: press\n    duration: 0.1\n    fixtures:\n"
+      "      - {type: plane, label: floor, point: [0, 0, -0.0162], normal: [0, 0, 1], epsilon: 1.0e-6}\n"
+      "    input: {kind: velocity, linear: [0, 0, -0.002]}\n");
 }
 
 std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& p) {
@@ -43,44 +70,114 @@ std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& p) {
   return rows;
 }
 
-}  // namespace
-
-TEST_CASE("vfix run --realtime: real duration, timing in the JSON, the simulated run's trajectory") {
-  const std::string s = short_scenario();
-  const auto sim_csv = temp_dir() / "sim.csv", wall_csv = temp_dir() / "wall.csv";
-  const auto sim = run_tool({"run", s, "--out", sim_csv.string(), "--json"});
-  const auto wall = run_tool({"run", s, "--out", wall_csv.string(), "--json", "--realtime"});
-  INFO(sim.err << wall.err);
-  REQUIRE(sim.exit_code == 0);
-  REQUIRE(wall.exit_code == 0);
-  const auto js = nlohmann::json::parse(sim.out), jw = nlohmann::json::parse(wall.out);
-  CHECK(jw.at("cycles") == 500);
-  CHECK(jw.at("wall_s").get<double>() >= 0.499);  // 500 periods of 1 ms, paced by the wall clock
-  CHECK(js.at("wall_s").get<double>() < jw.at("wall_s").get<double>());
-  for (const char* key : {"period_us", "wakeup_latency_us"})
-    for (const char* stat : {"median", "p99", "max"}) CHECK(jw.at(key).at(stat).get<double>() >= 0.0);
-  CHECK(jw.at("period_us").at("median").get<double>() == Approx(1000.0).epsilon(0.1));  // sanity: shared machine
-  CHECK(jw.at("deadline_misses").get<long long>() >= 0);
-  CHECK_FALSE(js.contains("period_us"));
-
-  const auto a = csv_rows(sim_csv), b = csv_rows(wall_csv);
-  REQUIRE(a.size() == 501);
-  REQUIRE(b.size() == a.size());
-  REQUIRE(a[0] == b[0]);
-  const auto& counters = jw.at("counters");
-  if (counters.at("stale_input") != 0 || counters.at("stale_state") != 0) {
-    WARN("a watchdog fired in the wall-clock run (a stall of the machine): trajectories not compared");
-    return;
-  }
+/// Cells that differ, outside the measured times.
+std::size_t differing_cells(const std::vector<std::vector<std::string>>& a,
+                            const std::vector<std::vector<std::string>>& b) {
   std::size_t differing = 0;
   for (std::size_t i = 1; i < a.size(); ++i)
     for (std::size_t c = 0; c < a[0].size(); ++c) {
       const std::string& name = a[0][c];
       if (name == "t" || name == "solve_us" || name == "cycle_us") continue;  // measured times
       if (a[i][c] != b[i][c]) {
-        UNSCOPED_INFO("row " << i << " column " << name << ": " << a[i][c] << " vs " << b[i][c]);
+        if (differing < 10) UNSCOPED_INFO("row " << i << " column " << name << ": " << a[i][c] << " vs " << b[i][c]);
         ++differing;
       }
     }
-  CHECK(differing == 0);
+  return differing;
+}
+
+}  // namespace
+
+TEST_CASE("vfix run --realtime: real duration, timing in the JSON, the simulated run's trajectory") {
+  for (const std::string& s : {open_loop_scenario(), closed_loop_scenario()}) {
+    INFO(s);
+    const auto sim_csv = temp_dir() / "sim.csv", wall_csv = temp_dir() / "wall.csv";
+    const auto sim = run_tool({"run", s, "--out", sim_csv.string(), "--json"});
+    REQUIRE(sim.exit_code == 0);
+    const auto js = nlohmann::json::parse(sim.out);
+    CHECK_FALSE(js.contains("period_us"));
+    const auto a = csv_rows(sim_csv);
+    const long long cycles = js.at("cycles");
+    REQUIRE(a.size() == static_cast<std::size_t>(cycles) + 1);
+    // A shared machine may stall the input thread for 16 periods or the loop for 30 ms: up to
+    // three attempts for a run without a missed input or a watchdog, which must then give the
+    // simulated trajectory.
+    bool compared = false;
+    for (int attempt = 0; attempt < 3 && !compared; ++attempt) {
+      const auto wall = run_tool({"run", s, "--out", wall_csv.string(), "--json", "--realtime"});
+      INFO(wall.err);
+      REQUIRE(wall.exit_code == 0);
+      const auto jw = nlohmann::json::parse(wall.out);
+      CHECK(jw.at("cycles") == cycles);
+      CHECK(jw.at("wall_s").get<double>() >= 0.001 * static_cast<double>(cycles - 1));  // paced by the wall clock
+      CHECK(js.at("wall_s").get<double>() < jw.at("wall_s").get<double>());
+      for (const char* key : {"period_us", "wakeup_latency_us"})
+        for (const char* stat : {"median", "p99", "max"}) CHECK(jw.at(key).at(stat).get<double>() >= 0.0);
+      CHECK(jw.at("period_us").at("median").get<double>() == Approx(1000.0).epsilon(0.1));  // sanity: shared machine
+      CHECK(jw.at("telemetry_dropped") == 0);
+      const auto b = csv_rows(wall_csv);
+      REQUIRE(b.size() == a.size());
+      REQUIRE(a[0] == b[0]);
+      // Time enters a cycle on the ideal loopback driver only through the watchdogs: a late
+      // cycle (a deadline miss) changes nothing else, a missed input or a watchdog does.
+      const auto& counters = jw.at("counters");
+      const long long input = jw.at("input_misses"),
+                      stale = counters.at("stale_input").get<long long>() + counters.at("stale_state").get<long long>();
+      if (input > 0 || stale > 0) {
+        WARN("attempt " << attempt << ": " << input << " input misses, " << stale << " stale cycles");
+        continue;
+      }
+      CHECK(counters == js.at("counters"));
+      CHECK(differing_cells(a, b) == 0);
+      compared = true;
+    }
+    if (!compared) WARN("every attempt missed an input or fired a watchdog: the machine is overloaded; not compared");
+  }
+}
+
+TEST_CASE("run_scenario realtime: a stalled operator; its cycles miss, the watchdog holds, the run resumes") {
+  const vfix::Scenario s = vfix::load_scenario(open_loop_scenario());
+  vfix::TrajectoryTable table;
+  vfix::TableTrajectorySink keep(table);
+  vfix::RunOptions options;
+  options.sinks = {&keep};
+  options.realtime = true;
+  constexpr std::int64_t kStallAt = 200;
+  options.before_input_post = [](std::int64_t k) {
+    if (k == kStallAt) std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  };
+  const vfix::RunReport r = vfix::run_scenario(s, options);
+  REQUIRE(r.realtime);
+  REQUIRE(r.completed);
+  CHECK(r.realtime->cycles == 500);
+  CHECK(r.input_misses >= 1);
+  // The watchdog fired (150 ms of silence against 30 ms), and only in the cycles that missed.
+  const auto& in_dy = table.column("in_dy");
+  std::int64_t held = 0, first_hold = -1, last_hold = -1;
+  for (std::size_t k = 0; k < table.status.size(); ++k) {
+    if (table.status[k] != "hold") continue;
+    ++held;
+    if (first_hold < 0) first_hold = static_cast<std::int64_t>(k);
+    last_hold = static_cast<std::int64_t>(k);
+    CHECK(in_dy[k] == 0.0);  // a missed cycle's Δx^d
+  }
+  REQUIRE(held > 0);
+  CHECK(held == r.counters.stale_input);
+  if (r.realtime->deadline_misses == 0) CHECK(held <= r.input_misses);  // else the loop itself was late
+  // Not before input 199 is older than T: it was posted after cycle 197 ran (InputHandover (a)).
+  const auto& t = table.column("t");
+  CHECK(t[static_cast<std::size_t>(first_hold)] - t[kStallAt - 3] > 0.03);
+  CHECK(last_hold < static_cast<std::int64_t>(table.status.size()) - 1);
+  // Holding, the joints stay where they were (the ideal loopback holds the set-point).
+  for (const auto& name : table.names) {
+    if (name.rfind("q_", 0) != 0) continue;
+    const auto& q = table.column(name);
+    for (std::int64_t k = first_hold; k <= last_hold; ++k)
+      if (table.status[static_cast<std::size_t>(k)] == "hold")
+        CHECK(q[static_cast<std::size_t>(k)] == q[static_cast<std::size_t>(k - 1)]);
+  }
+  // Caught up: cycles after the stall have their own input again (0.001 m/s · 1 ms).
+  std::int64_t own = 0;
+  for (std::size_t k = static_cast<std::size_t>(last_hold) + 1; k < in_dy.size(); ++k) own += in_dy[k] == 1e-3 * 1e-3;
+  CHECK(own > 0);
 }

@@ -16,7 +16,9 @@
 /// displacement to Δx_p^d of every kind. With an open-loop kind (hold, velocity, file) an
 /// unconstrained tip therefore follows nominal path + p_k exactly.
 ///
-/// Construction validates and allocates; start() and next() are real-time.
+/// Construction validates and allocates; start() and next() are real-time. next() is
+/// steer(open_loop()): a wall-clock run produces open_loop() on an input thread, ahead of the
+/// cycle, and steers on the control thread, which alone has the tool state of the cycle.
 
 #include <cmath>
 #include <numbers>
@@ -122,30 +124,23 @@ class OperatorInputGenerator {
   }
 
   /// The wanted motion for the next cycle, the tool being at `s`. Real-time.
-  OperatorInput next(const ToolState& s) noexcept {
+  OperatorInput next(const ToolState& s) noexcept { return steer(s, open_loop()); }
+
+  /// The part of next() that does not depend on the tool (velocity, the file's row, the
+  /// tremor), for an input thread that produces the inputs ahead of the control cycle;
+  /// steer() adds the rest on the control thread. Advances the row and the tremor. Real-time.
+  OperatorInput open_loop() noexcept {
     OperatorInput in;
     const InputSettings& p = settings_;
     switch (p.kind) {
       case InputKind::hold:
+      case InputKind::toward:
+      case InputKind::circle:
         break;
       case InputKind::velocity:
         in.linear = p.linear * dt_;
         in.angular = p.angular * dt_;
         break;
-      case InputKind::toward: {
-        const Vec3 d = p.target - s.tip;
-        const double dist = d.norm();
-        const double step = std::min(p.speed * dt_, dist);
-        if (dist > 0.0) in.linear = d * (step / dist);
-        break;
-      }
-      case InputKind::circle: {
-        theta_ += 2.0 * std::numbers::pi * dt_ / p.period;
-        if (theta_ > std::numbers::pi) theta_ -= 2.0 * std::numbers::pi;
-        const Vec3 goal = p.center + p.radius * (std::cos(theta_) * u_ + std::sin(theta_) * v_);
-        in.linear = goal - s.tip;
-        break;
-      }
       case InputKind::file:
         if (cycle_ < p.increments.cols()) {
           in.linear = p.increments.col(cycle_).head<3>();
@@ -153,10 +148,38 @@ class OperatorInputGenerator {
         }
         break;
     }
-    if (tremor_) in.linear += tremor_->increment();
+    if (tremor_) {
+      const Vec3 d = tremor_->increment();
+      in.linear = steered() ? d : Vec3(in.linear + d);  // steer() adds the pull first, as next() does
+    }
     ++cycle_;
     return in;
   }
+
+  /// next() from open_loop()'s `open`: the closed-loop kinds (toward, circle) add their pull
+  /// from the tool state `s` (the circle advances its angle); the others return `open`.
+  /// Real-time.
+  OperatorInput steer(const ToolState& s, OperatorInput open) noexcept {
+    if (!steered()) return open;
+    const InputSettings& p = settings_;
+    Vec3 pull = Vec3::Zero();
+    if (p.kind == InputKind::toward) {
+      const Vec3 d = p.target - s.tip;
+      const double dist = d.norm();
+      const double step = std::min(p.speed * dt_, dist);
+      if (dist > 0.0) pull = d * (step / dist);
+    } else {
+      theta_ += 2.0 * std::numbers::pi * dt_ / p.period;
+      if (theta_ > std::numbers::pi) theta_ -= 2.0 * std::numbers::pi;
+      const Vec3 goal = p.center + p.radius * (std::cos(theta_) * u_ + std::sin(theta_) * v_);
+      pull = goal - s.tip;
+    }
+    open.linear = tremor_ ? Vec3(pull + open.linear) : pull;
+    return open;
+  }
+
+  /// The kind closes the loop on the tool (toward, circle): its input needs steer().
+  bool steered() const noexcept { return settings_.kind == InputKind::toward || settings_.kind == InputKind::circle; }
 
   /// The tremor displacement p_k of the last cycle [m] (zero without tremor).
   Vec3 tremor_position() const noexcept { return tremor_ ? tremor_->position() : Vec3::Zero(); }

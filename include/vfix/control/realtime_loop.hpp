@@ -6,7 +6,7 @@
 ///   1. sleeps (absolute time, MonotonicClock) until the controller's next cycle start t_k;
 ///   2. takes the newest operator input from the mailbox, with the time it was posted, so
 ///      that the controller's input watchdog holds when the operator stops posting;
-///   3. runs one controller cycle (controller.hpp) and pushes a LoopSample to the telemetry
+///   3. runs the program's LoopHook, if any, around one controller cycle (controller.hpp) and pushes a LoopSample to the telemetry
 ///      ring for a logger thread; a full ring drops the sample and counts it.
 /// Measured per cycle: the period (wake_k − wake_{k−1}), the wake-up latency (wake_k − t_k),
 /// the cycle's own time, and deadline misses (a cycle whose work ended after t_k + period;
@@ -19,6 +19,7 @@
 /// belongs to the control thread: do not call it from another thread.
 /// The loop allocates nothing per cycle (with the controller and the cycle solver real-time).
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -68,6 +69,26 @@ struct LoopSample {
   double input_time_s = 0.0;      ///< when it was posted [s] (−∞ before the first post)
   VecX measured;                  ///< measured joint position [m or rad]
   VecX command;                   ///< set-point written (or the last one) [m or rad]
+  int qp_iterations = 0;
+  /// The conflict the cycle named (CycleResult::conflicting), its first conflicting_count
+  /// entries (at most FailureDump::kMaxConflicting).
+  std::array<int, FailureDump::kMaxConflicting> conflicting{};
+  int conflicting_count = 0;
+};
+
+/// A program's own steps of every cycle on the control thread, around the controller's cycle:
+/// e.g. switching the cycle solver between the phases of a script, or completing the input
+/// from the tool state. Real-time: called every cycle, must not allocate, block or throw.
+class LoopHook {
+ public:
+  virtual ~LoopHook() = default;
+  /// Before cycle k (from 0), whose nominal start is `target_s` [s]: `input` and
+  /// `input_time_s` hold the mailbox's newest post `newest` (−∞: none yet); the hook may
+  /// change them.
+  virtual void before_cycle(std::int64_t k, double target_s, const Mail<OperatorInput>& newest, OperatorInput& input,
+                            double& input_time_s) noexcept = 0;
+  /// After the cycle, with its telemetry.
+  virtual void after_cycle(const CycleTelemetry& tel) noexcept = 0;
 };
 
 /// Timing of a run (after stop()). Percentiles over the first sample_capacity cycles.
@@ -110,6 +131,8 @@ class BasicRealtimeLoop {
   void start();
   /// Not real-time: end the control thread (within one period) and stop the controller.
   void stop();
+  /// Not real-time, before start(): run `hook` (not owned; null: none) around every cycle.
+  void set_hook(LoopHook* hook);
   /// Not real-time: wait until a run with max_cycles ends by itself, then as stop().
   void wait();
   /// True from start() until the thread has ended (by stop() or after max_cycles).
@@ -140,6 +163,7 @@ class BasicRealtimeLoop {
   LoopTiming timing_;
   SampleRecorder cycle_time_;
   SchedulingReport report_;
+  LoopHook* hook_ = nullptr;
 
   std::thread thread_;
   std::atomic<bool> stop_requested_{false}, running_{false};

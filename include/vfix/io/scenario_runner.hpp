@@ -23,12 +23,14 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "vfix/control/clock.hpp"
 #include "vfix/control/controller.hpp"
+#include "vfix/control/realtime_loop.hpp"
 #include "vfix/control/telemetry.hpp"
 #include "vfix/io/scenario.hpp"
 #include "vfix/io/trajectory.hpp"
@@ -65,6 +67,20 @@ struct RunOptions {
   /// Failing cycles (infeasible, verification_failed, solver_failure) whose QP is kept in
   /// RunReport::failures, the first ones of the run, ≥ 0.
   int failure_capacity = 0;
+
+  // ---- wall-clock run ----
+  /// Run the controller on a RealtimeLoop (realtime_loop.hpp) paced by the wall clock, the
+  /// operator's inputs coming from an input thread (InputHandover, input_handover.hpp: cycle k
+  /// uses the input made for cycle k; the closed-loop kinds steer on the control thread) and
+  /// the telemetry through the loop's ring to the calling thread, which records the phases and
+  /// feeds the sinks. Unless a deadline or an input was missed, the trajectory is the
+  /// simulated-clock run's. `clock` and `paced` are then not used. Fills RunReport::realtime.
+  bool realtime = false;
+  /// The loop's priority and lock_memory (its capacities and max_cycles are the run's).
+  RealtimeSettings realtime_settings;
+  /// Called on the input thread before the input of cycle k ≥ 1 is posted, e.g. a test's slow
+  /// operator. May be empty; not real-time.
+  std::function<void(std::int64_t)> before_input_post;
 };
 
 /// One fixture over one phase [m, or rad for direction and spin].
@@ -117,6 +133,11 @@ struct RunReport {
   /// The first RunOptions::failure_capacity failing cycles, with their QP (write them with
   /// failure_dump.hpp; `vfix qp` replays them).
   std::vector<FailureDump> failures;
+
+  // ---- wall-clock run (RunOptions::realtime) ----
+  std::optional<RealtimeStats> realtime;  ///< the loop's period, wake-up latency, deadline misses
+  std::int64_t input_misses = 0;          ///< cycles whose input had not arrived (Δx^d = 0 then)
+  std::string scheduling;                 ///< what the control thread got of priority and lock_memory
 
   /// The run completed, no hard fixture was violated, and the solver solved and verified
   /// every cycle. Holds that answer the scenario (an infeasible set of fixtures, a watchdog,

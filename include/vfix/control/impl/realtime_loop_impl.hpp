@@ -1,6 +1,7 @@
 #pragma once
 // Implementation of BasicRealtimeLoop (realtime_loop.hpp). Not a public header on its own.
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace vfix {
@@ -77,8 +78,11 @@ void BasicRealtimeLoop<Cycle>::run_cycles() noexcept {
     const Mail<OperatorInput>& mail = input_.latest();
     sample_.input = mail.value;
     sample_.input_time_s = mail.sequence == 0 ? kNever : mail.time_s;
+    if (hook_ != nullptr) hook_->before_cycle(cycles_, target, mail, sample_.input, sample_.input_time_s);
     // The controller's own sleep returns at once: its cycle start is now past.
-    record(controller_.cycle(mail.value, sample_.input_time_s), target, woke);
+    const CycleTelemetry& tel = controller_.cycle(sample_.input, sample_.input_time_s);
+    if (hook_ != nullptr) hook_->after_cycle(tel);
+    record(tel, target, woke);
   }
 }
 
@@ -101,7 +105,18 @@ void BasicRealtimeLoop<Cycle>::record(const CycleTelemetry& tel, double target, 
   sample_.solve_time_s = tel.solve_time_s;
   sample_.measured = tel.measured;
   sample_.command = tel.command;
+  sample_.qp_iterations = tel.qp_iterations;
+  const std::size_t conflicts = tel.result != nullptr ? tel.result->conflicting.size() : 0;
+  sample_.conflicting_count = static_cast<int>(std::min(conflicts, sample_.conflicting.size()));
+  std::copy_n(tel.result != nullptr ? tel.result->conflicting.data() : nullptr, sample_.conflicting_count,
+              sample_.conflicting.begin());
   telemetry_.try_push(sample_);
+}
+
+template <CycleLike Cycle>
+void BasicRealtimeLoop<Cycle>::set_hook(LoopHook* hook) {
+  if (thread_.joinable()) throw std::runtime_error("realtime loop: set the hook before start()");
+  hook_ = hook;
 }
 
 template <CycleLike Cycle>
