@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# ThreadSanitizer run of the lock-free mailbox, the telemetry ring and the wall-clock loop
-# (tests/control/test_mailbox*.cpp, test_realtime*.cpp): clang-14 -fsanitize=thread in its own
+# ThreadSanitizer run of the lock-free mailbox, the telemetry ring, the wall-clock loop and the
+# input hand-over (tests/control/test_mailbox*.cpp, test_realtime*.cpp): clang-14 -fsanitize=thread in its own
 # build directory, only the library and that one test binary, then the binary (its stress tests
 # pass 10^6 messages between a producer and a consumer thread). Any reported race fails the run.
 #

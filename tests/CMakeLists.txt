@@ -28,7 +28,8 @@ foreach(layer kinematics solvers fixtures problem control tool reliability)
   endif()
 endforeach()
 
-# The lock-free mailbox and ring and the wall-clock loop on their own, for the ThreadSanitizer
+# The lock-free mailbox and ring, the wall-clock loop and the input hand-over (header-only) on
+# their own, for the ThreadSanitizer
 # build (scripts/ci-tsan.sh); the same files also run in vfix_tests_control. Built from the few
 # library sources they use rather than against the whole library, so that the instrumented
 # build stays short.

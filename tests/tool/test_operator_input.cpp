@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "support/alloc_counter.hpp"
@@ -247,4 +248,38 @@ TEST_CASE("inputs: bad settings throw naming the field") {
   CHECK_THROWS_WITH(vfix::OperatorInputGenerator(s, kDt), Catch::Contains("normal"));
   s.kind = vfix::InputKind::file;
   CHECK_THROWS_WITH(vfix::OperatorInputGenerator(s, kDt), Catch::Contains("file"));
+}
+
+TEST_CASE("inputs: open_loop() on one generator, steer() on a copy: next()'s inputs, bit for bit") {
+  // The wall-clock run's split (docs/control.md): the input thread's copy makes the open-loop
+  // part ahead, the control thread's copy steers by the tool state; next() is the oracle.
+  std::mt19937_64 rng(vfix::test::seed());
+  std::uniform_real_distribution<double> jitter(-2e-6, 2e-6);
+  for (auto kind : {vfix::InputKind::hold, vfix::InputKind::velocity, vfix::InputKind::toward, vfix::InputKind::circle,
+                    vfix::InputKind::file})
+    for (bool tremor : {false, true}) {
+      INFO(to_string(kind) << (tremor ? " with tremor" : ""));
+      vfix::InputSettings k;
+      k.kind = kind;
+      k.linear = Vec3(1e-3, -2e-3, 0.5e-3);
+      k.angular = Vec3(0.1, 0.0, -0.2);
+      k.target = Vec3(0.004, 0.001, -0.002);
+      k.speed = 1e-3;
+      k.center = Vec3(0.001, 0.0, 0.0);
+      k.radius = 1e-3;
+      k.period = 0.2;
+      k.increments = vfix::Matrix6X::NullaryExpr(6, 50, [&] { return jitter(rng); });
+      if (tremor) k.tremor = vfix::TremorSettings{1e-4, 10.0, 0.0, 3};
+      vfix::OperatorInputGenerator whole(k, kDt), open(k, kDt), steer(k, kDt);
+      vfix::ToolState st = at(Vec3(0.0005, 0.0, 0.0));
+      whole.start(st);
+      steer.start(st);  // `open` needs no tool state
+      for (int i = 0; i < 300; ++i) {
+        const auto a = whole.next(st);
+        const auto b = steer.steer(st, open.open_loop());
+        REQUIRE(a.linear == b.linear);
+        REQUIRE(a.angular == b.angular);
+        st.tip += a.linear + Vec3(jitter(rng), jitter(rng), jitter(rng));  // a tool that does not quite follow
+      }
+    }
 }

@@ -73,8 +73,8 @@ struct RunOptions {
   /// operator's inputs coming from an input thread (InputHandover, input_handover.hpp: cycle k
   /// uses the input made for cycle k; the closed-loop kinds steer on the control thread) and
   /// the telemetry through the loop's ring to the calling thread, which records the phases and
-  /// feeds the sinks. Unless a deadline or an input was missed, the trajectory is the
-  /// simulated-clock run's. `clock` and `paced` are then not used. Fills RunReport::realtime.
+  /// feeds the sinks. Unless an input was missed or a watchdog fired, the trajectory is the
+  /// simulated-clock run's (on the ideal loopback driver). `clock` and `paced` are then not used. Fills RunReport::realtime.
   bool realtime = false;
   /// The loop's priority and lock_memory (its capacities and max_cycles are the run's).
   RealtimeSettings realtime_settings;
@@ -136,7 +136,7 @@ struct RunReport {
 
   // ---- wall-clock run (RunOptions::realtime) ----
   std::optional<RealtimeStats> realtime;  ///< the loop's period, wake-up latency, deadline misses
-  std::int64_t input_misses = 0;          ///< cycles whose input had not arrived (Δx^d = 0 then)
+  std::int64_t input_misses = 0;          ///< cycles whose input was not in the newest window (Δx^d = 0)
   std::string scheduling;                 ///< what the control thread got of priority and lock_memory
 
   /// The run completed, no hard fixture was violated, and the solver solved and verified
