@@ -35,6 +35,7 @@
 #include "vfix/control/clock.hpp"
 #include "vfix/control/controller.hpp"
 #include "vfix/control/failure_dump.hpp"
+#include "vfix/control/input_handover.hpp"
 #include "vfix/control/loop_timing.hpp"
 #include "vfix/control/mailbox.hpp"
 #include "vfix/control/measured_clock.hpp"
