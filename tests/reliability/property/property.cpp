@@ -929,10 +929,9 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
         ++sum.feasible_cycles;
         if (is_hold(r.status) && r.status != CycleStatus::dead_band) {
           ++sum.feasible_holds[static_cast<std::size_t>(r.status)];
-          static const char* mode_names[] = {"linear", "nonlinear", "exact"};
           const std::string cause = std::string(vfix::to_string(r.status)) + "/qp " +
-                                    std::string(vfix::to_string(r.qp_status)) + "/" +
-                                    mode_names[static_cast<int>(cfg.mode)] + "/input " + in_how;
+                                    std::string(vfix::to_string(r.qp_status)) + "/" + mode_name(cfg.mode) +
+                                    "/input " + in_how;
           if ((r.status == CycleStatus::infeasible || r.status == CycleStatus::solver_failure) &&
               !opt.dump_dir.empty()) {
             const std::string path =
@@ -944,6 +943,7 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
               log << "  could not write " << path << ": " << e.what() << '\n';
             }
           }
+          sum.feasible_hold_what.add(hold_cause(*solver, r), ci);
           auto it = sum.feasible_hold_causes.find(cause);
           if (it == sum.feasible_hold_causes.end())
             sum.feasible_hold_causes.emplace(cause, std::make_pair(std::int64_t{1}, ci));
@@ -963,6 +963,7 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
           for (int w : r.conflicting) log << ' ' << w;
         }
         if (r.status == CycleStatus::verification_failed) log << " failed_fixture " << r.failed_fixture;
+        if (is_hold(r.status)) log << " corrections " << r.corrections << " halvings " << r.halvings;
         log << (feasible ? " (zero step feasible)" : "") << '\n';
         for (const Violation& v : found) log << "    VIOLATION " << to_string(v.kind) << ": " << v.detail << '\n';
       }
@@ -1012,7 +1013,13 @@ void print_summary(const RunnerOptions& opt, const RunSummary& s, std::ostream& 
       os << ' ' << vfix::to_string(st) << ' ' << s.feasible_holds[static_cast<std::size_t>(st)];
   for (const auto& [cause, n_first] : s.feasible_hold_causes)
     os << "\n    " << cause << ": " << n_first.first << " (first: case " << n_first.second << ')';
-  os << "\n  step() time: median " << fmt(s.step_median_us) << " us, p99 " << fmt(s.step_p99_us) << " us, max "
+  if (!s.feasible_hold_what.empty()) {
+    os << "\n  the same holds by what failed (status/mode/fixture or limit/corrections/halvings):\n";
+    s.feasible_hold_what.print(os);
+  } else {
+    os << '\n';
+  }
+  os << "  step() time: median " << fmt(s.step_median_us) << " us, p99 " << fmt(s.step_p99_us) << " us, max "
      << fmt(s.step_max_us) << " us\n";
   os << "  violations: " << s.violation_count << '\n';
   for (const Violation& v : s.violations)

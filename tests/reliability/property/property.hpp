@@ -23,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "hold_causes.hpp"
 #include "vfix/fixtures/constraint_block.hpp"
 #include "vfix/fixtures/tool_state.hpp"
 #include "vfix/kinematics/kinematics.hpp"
@@ -139,6 +140,8 @@ struct RunSummary {
   std::int64_t feasible_cycles = 0;
   /// Those holds by "status/qp status/mode/input kind", with the first case of each.
   std::map<std::string, std::pair<std::int64_t, std::int64_t>> feasible_hold_causes;
+  /// The same holds by what failed (hold_cause): the fixture or limit, corrections, halvings.
+  HoldCauses feasible_hold_what;
   CycleChecker::Stats stats;
   std::int64_t violation_count = 0;
   std::vector<Violation> violations;  ///< the first max_reports
