@@ -64,7 +64,9 @@ class NonlinearModeSolver final : public ModeSolver {
     problem_.H.topLeftCorner(n, n) = cycle.objective.H;
     for (int i = 0; i < n; ++i) problem_.H(i, i) += mu;
     start_ = cycle.dq;
-    return run(cycle, &start_) == QpStatus::solved ? CycleStatus::ok : CycleStatus::solver_failure;
+    // SLSQP can fail on the shifted problem where it solved the unshifted one (a tiny ‖Δq‖
+    // bound against huge objective terms): the exact form of the same problem, as resolve().
+    return run(cycle, &start_) == QpStatus::solved ? CycleStatus::ok : solve_qp_shifted(cycle, mu);
   }
 
   CycleStatus resolve(CycleWorkspace& cycle) noexcept override {
