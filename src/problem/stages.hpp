@@ -55,6 +55,11 @@ class StepNormBound {
   VecX best_;  // the longest step found within the bound
 };
 
+/// The largest fraction α ∈ [0, 1] of `dq` along which every hard block's linear model (its
+/// form and radii as planned) holds: 1 for a converged solve, less when a row or cut budget
+/// ran out (CycleConfig::max_rounds, exact_max_rounds) with the model still broken.
+double model_fraction(const CycleWorkspace& cycle, const VecX& dq) noexcept;
+
 /// The FK check of the step, the second-order corrections and the halvings.
 class Verifier {
  public:
@@ -71,10 +76,22 @@ class Verifier {
   };
   Verdict check(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept;
   bool check_limits(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept;
+  /// Shortens cycle.dq to model_fraction of it (a solve that ran out of rows or cuts).
+  static void shorten_to_model(CycleWorkspace& cycle) noexcept;
   bool tighten(CycleWorkspace& cycle, int fixture, double excess) noexcept;
   bool tighten_block(CycleWorkspace& cycle, int b, const ConstraintBlock& after, int pass, double excess) noexcept;
   CycleStatus correct(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, Verdict& verdict) noexcept;
-  CycleStatus halve(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, CycleStatus status) noexcept;
+  /// One failed try of a shortened step: fraction α of the step, the failing fixture's rise
+  /// above its residual at q and the room below its limit [m or rad].
+  struct Try {
+    int fixture = kJointLimits;
+    double alpha = 1.0;
+    double rise = kInf;
+    double room = 0.0;
+  };
+  static Try failed_try(const CycleWorkspace& cycle, const Verdict& verdict, double alpha) noexcept;
+  static double next_shortening(const Try& older, const Try& last) noexcept;
+  CycleStatus shorten(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, Verdict verdict) noexcept;
 
   StepNormBound* step_norm_;
   std::vector<ConstraintBlock> after_;  // one fixture's blocks re-linearized after the step

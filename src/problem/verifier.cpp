@@ -19,6 +19,13 @@ constexpr double kPositionSlack = 1e-12;
 /// Tightening passes: blocks beyond their radius, then any with an error near their bound,
 /// then near-active blocks by the fixture's excess.
 constexpr int kTightenPasses = 3;
+/// A shortened step aims the failing residual's rise at this fraction of the room below its
+/// limit (the rest covers the error of the growth model).
+constexpr double kShortenTarget = 0.9;
+/// Bounds of the measured growth exponent: linear (the bound of a convex rise) to quartic.
+constexpr double kMinGrowth = 1.0, kMaxGrowth = 4.0;
+/// The shortest fraction of the last try that one shortening takes.
+constexpr double kMinShortening = 1e-3;
 
 }  // namespace
 
@@ -34,12 +41,12 @@ bool Verifier::check_limits(CycleWorkspace& cycle, const Eigen::Ref<const VecX>&
   VecX& dq = cycle.dq;
   for (int k = 0; k < cycle.n; ++k) {
     const double step = cycle.model.velocity_limits()[k] * cfg.velocity_scale * cfg.dt;
-    // The solvers meet bounds to an absolute tolerance (1e-10), which is more than a whole
-    // increment of a very slow joint: the increment limit is a promise to the hardware, so
-    // the step is put exactly on it (a change within that tolerance; the fixtures are
-    // checked below on the clamped step). Far beyond it, the check fails instead.
-    if (std::abs(dq[k]) > step && std::abs(dq[k]) <= step + cfg.qp_feasibility_tolerance)
-      dq[k] = std::copysign(step, dq[k]);
+    // The solvers meet the box only to their tolerances (some relative to the problem's
+    // scale), which can exceed the slack below on the increment of a slow joint: the box is
+    // a promise to the hardware, so the step is projected onto the box the problem was
+    // solved in. Every check below (limits, ‖Δq‖, each hard fixture by FK) is made on the
+    // projected step.
+    dq[k] = std::clamp(dq[k], cycle.bounds.lb[k], cycle.bounds.ub[k]);
     const double slack = kIncrementSlack * step + kAbsoluteSlack;
     if (std::abs(dq[k]) > step + slack) return false;
     const double qn = q[k] + dq[k];
@@ -190,32 +197,71 @@ CycleStatus Verifier::correct(CycleWorkspace& cycle, const Eigen::Ref<const VecX
       verdict.status = CycleStatus::verification_failed;
       break;
     }
+    shorten_to_model(cycle);
     verdict = check(cycle, q);
   }
   return verdict.status;
 }
 
-CycleStatus Verifier::halve(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, CycleStatus status) noexcept {
-  // Shorter steps along the same direction (see CycleConfig::verify_halvings); each one is
-  // verified in full, so a pass is as safe as the full step's would have been.
+Verifier::Try Verifier::failed_try(const CycleWorkspace& cycle, const Verdict& verdict, double alpha) noexcept {
+  const int f = cycle.result.failed_fixture;
+  Try t;
+  t.fixture = f;
+  t.alpha = alpha;
+  if (f < 0 || !(verdict.excess < kInf)) return t;
+  const double before = cycle.result.residuals_before[static_cast<std::size_t>(f)];
+  const double limit = std::max(acceptance_threshold(cycle.blocks.fixture_allowance(f), cycle.config), before);
+  t.room = limit - before;
+  t.rise = verdict.excess + t.room;
+  return t;
+}
+
+double Verifier::next_shortening(const Try& older, const Try& last) noexcept {
+  // The rise of the failing residual above its value at q grows like α^p along the step
+  // (p = 2 for the second-order terms the corrections could not remove), p measured from the
+  // last two tries of the same fixture; the next try is the fraction at which that predicts
+  // kShortenTarget of the room, and at most half the last.
+  if (!(last.room > 0.0) || !(last.rise > last.room) || older.fixture != last.fixture || !(older.rise > last.rise))
+    return 0.5;
+  const double p =
+      std::clamp(std::log(older.rise / last.rise) / std::log(older.alpha / last.alpha), kMinGrowth, kMaxGrowth);
+  return std::clamp(std::pow(kShortenTarget * last.room / last.rise, 1.0 / p), kMinShortening, 0.5);
+}
+
+CycleStatus Verifier::shorten(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q, Verdict verdict) noexcept {
+  // Shorter steps along the same direction (see CycleConfig::verify_halvings): the first
+  // halves the step, the next ones follow next_shortening. Each one is verified in full, so a
+  // pass is as safe as the full step's would have been.
   CycleResult& res = cycle.result;
-  if (status != CycleStatus::verification_failed || res.failed_fixture < 0 || cycle.config.verify_halvings <= 0)
-    return status;
+  if (verdict.status != CycleStatus::verification_failed || res.failed_fixture < 0 || cycle.config.verify_halvings <= 0)
+    return verdict.status;
   dq_full_ = cycle.dq;
-  double alpha = 1.0;
-  while (status == CycleStatus::verification_failed && res.failed_fixture >= 0 &&
+  Try older, last = failed_try(cycle, verdict, 1.0);
+  while (verdict.status == CycleStatus::verification_failed && res.failed_fixture >= 0 &&
          res.halvings < cycle.config.verify_halvings) {
-    alpha *= 0.5;
+    const double alpha = last.alpha * (res.halvings == 0 ? 0.5 : next_shortening(older, last));
     ++res.halvings;
     cycle.dq = alpha * dq_full_;
-    status = check(cycle, q).status;
+    verdict = check(cycle, q);
+    older = last;
+    last = failed_try(cycle, verdict, alpha);
   }
-  return status;
+  return verdict.status;
+}
+
+void Verifier::shorten_to_model(CycleWorkspace& cycle) noexcept {
+  // A solve cut short by its budget leaves a step that breaks the model to first order,
+  // which neither the corrections (no second-order error to measure) nor a few halvings
+  // repair; along the step the model holds up to some α > 0 (it holds at Δq = 0).
+  const double alpha = model_fraction(cycle, cycle.dq);
+  if (alpha < 1.0) cycle.dq *= alpha;
 }
 
 CycleStatus Verifier::run(CycleWorkspace& cycle, const Eigen::Ref<const VecX>& q) noexcept {
+  shorten_to_model(cycle);
   Verdict verdict = check(cycle, q);
-  return halve(cycle, q, correct(cycle, q, verdict));
+  correct(cycle, q, verdict);
+  return shorten(cycle, q, verdict);
 }
 
 }  // namespace vfix::detail
