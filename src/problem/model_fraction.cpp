@@ -42,11 +42,11 @@ double facets_fraction(const ConstraintBlock& blk, const BlockPlan& p, const Vec
   const auto& N = blk.facets->directions;
   double alpha = 1.0;
   for (int j = 0; j < N.cols(); ++j) {
-    double c0 = 0.0, c1 = 0.0;
-    for (int i = 0; i < blk.dim; ++i) {
-      c0 += N(i, j) * blk.a[i];
-      c1 += N(i, j) * v1[i];
-    }
+    double c1 = 0.0;
+    for (int i = 0; i < blk.dim; ++i) c1 += N(i, j) * v1[i];
+    if (!(c1 > p.r_rows + slack)) continue;  // the common case: only broken rows need c0
+    double c0 = 0.0;
+    for (int i = 0; i < blk.dim; ++i) c0 += N(i, j) * blk.a[i];
     alpha = std::min(alpha, row_fraction(c0, c1, p.r_rows, slack));
   }
   return alpha;
