@@ -930,8 +930,8 @@ RunSummary run_cases(const RunnerOptions& opt, std::ostream& log) {
         if (is_hold(r.status) && r.status != CycleStatus::dead_band) {
           ++sum.feasible_holds[static_cast<std::size_t>(r.status)];
           const std::string cause = std::string(vfix::to_string(r.status)) + "/qp " +
-                                    std::string(vfix::to_string(r.qp_status)) + "/" + mode_name(cfg.mode) +
-                                    "/input " + in_how;
+                                    std::string(vfix::to_string(r.qp_status)) + "/" + mode_name(cfg.mode) + "/input " +
+                                    in_how;
           if ((r.status == CycleStatus::infeasible || r.status == CycleStatus::solver_failure) &&
               !opt.dump_dir.empty()) {
             const std::string path =
