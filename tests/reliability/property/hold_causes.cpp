@@ -21,15 +21,9 @@ std::string what_failed(const CycleSolver& solver, const CycleResult& r) {
 
 }  // namespace
 
-const char* mode_name(SolveMode m) noexcept {
-  static const char* const names[] = {"linear", "nonlinear", "exact"};
-  const auto i = static_cast<std::size_t>(m);
-  return i < 3 ? names[i] : "?";
-}
-
 std::string hold_cause(const CycleSolver& solver, const CycleResult& r) {
-  return std::string(to_string(r.status)) + '/' + mode_name(solver.config().mode) + '/' + what_failed(solver, r) +
-         "/c" + std::to_string(r.corrections) + "/h" + std::to_string(r.halvings);
+  return std::string(to_string(r.status)) + '/' + std::string(to_string(solver.config().mode)) + '/' +
+         what_failed(solver, r) + "/c" + std::to_string(r.corrections) + "/h" + std::to_string(r.halvings);
 }
 
 void HoldCauses::add(const std::string& cause, std::int64_t case_index) {

@@ -11,9 +11,6 @@
 
 namespace vfix::reliability {
 
-/// "linear", "nonlinear" or "exact".
-const char* mode_name(SolveMode m) noexcept;
-
 /// One hold's cause: "status/mode/what failed/corrections/halvings".
 ///   verification_failed: what = "joint limits", "step norm" or "<fixture type> <form>";
 ///   solver_failure, infeasible: what = "qp <QpStatus of the last solve>".
