@@ -67,13 +67,22 @@ CycleBlocks::CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, 
       if (p.hard) hard_.push_back(b);
     }
   }
+  live_ = hard_;
+}
+
+void CycleBlocks::leave_out(std::span<const std::uint8_t> out) noexcept {
+  out_ = out;
+  live_.clear();  // capacity: hard_.size(); the order of hard_
+  for (std::size_t f = 0; f + 1 < first_block_.size(); ++f)
+    for (int b = first_block_[f]; b < first_block_[f + 1] && !out[f]; ++b)
+      if (plan_[static_cast<std::size_t>(b)].hard) live_.push_back(b);
 }
 
 bool CycleBlocks::linearize(const ToolState& s) noexcept {
   const auto& fixtures = *fixtures_;
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const int b0 = first_block_[i], count = first_block_[i + 1] - b0;
-    if (count == 0) continue;
+    if (count == 0 || (!out_.empty() && out_[i])) continue;
     fixtures[i]->linearize(s, std::span<ConstraintBlock>(blocks_.data() + b0, static_cast<std::size_t>(count)));
     for (int b = b0; b < b0 + count; ++b) {
       ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
@@ -96,7 +105,7 @@ PlanVerdict CycleBlocks::plan(const CycleConfig& config, double slack, bool hold
   // further out in any facet direction — so that its own overshoot alone does not make the
   // stack infeasible (the verification still bounds the true residual).
   PlanVerdict verdict;
-  for (int b : hard_) {
+  for (int b : live_) {
     BlockPlan& p = plan_[static_cast<std::size_t>(b)];
     p.recovering = false;
     p.inner_recovering = false;

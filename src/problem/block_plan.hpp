@@ -3,7 +3,9 @@
 // radii and allowance for this cycle (private to the problem layer).
 #include <cmath>
 #include <limits>
+#include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "vfix/fixtures/fixture.hpp"
@@ -53,8 +55,11 @@ class CycleBlocks {
   /// @throws std::invalid_argument naming the fixture and the block on a bad block.
   CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, const ToolState& s, int dof);
 
-  /// Linearizes every fixture at `s`; false when some block is not finite.
+  /// Linearizes every fixture at `s` (but those left out); false when some block is not finite.
   bool linearize(const ToolState& s) noexcept;
+  /// Leaves the fixtures flagged in `out` (one flag per fixture, FixtureScreen) out of the
+  /// cycles from now on: not linearized, and their blocks not in hard().
+  void leave_out(std::span<const std::uint8_t> out) noexcept;
 
   /// Plans every hard block (docs/cycle.md, "Forms and recovery"). A block outside its form
   /// by more than `slack` is recovering; hold_gauge: a facet block outside its polytope but
@@ -75,8 +80,8 @@ class CycleBlocks {
   const ConstraintBlock& block(int b) const noexcept { return blocks_[static_cast<std::size_t>(b)]; }
   BlockPlan& plan_of(int b) noexcept { return plan_[static_cast<std::size_t>(b)]; }
   const BlockPlan& plan_of(int b) const noexcept { return plan_[static_cast<std::size_t>(b)]; }
-  /// Indices of the hard blocks.
-  const std::vector<int>& hard() const noexcept { return hard_; }
+  /// Indices of the hard blocks in this cycle's problem (every one, but those left out).
+  const std::vector<int>& hard() const noexcept { return live_; }
   int block_count() const noexcept { return static_cast<int>(blocks_.size()); }
   int first_block(int f) const noexcept { return first_block_[static_cast<std::size_t>(f)]; }
   int fixture_of(int b) const noexcept { return blocks_[static_cast<std::size_t>(b)].fixture; }
@@ -94,6 +99,8 @@ class CycleBlocks {
   std::vector<int> first_block_;  // per fixture, size fixtures + 1
   std::vector<BlockPlan> plan_;
   std::vector<int> hard_;
+  std::vector<int> live_;              // hard_ without the blocks left out
+  std::span<const std::uint8_t> out_;  // per fixture: left out (empty: none)
   int facet_total_ = 0;
 };
 

@@ -166,6 +166,7 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   // Sense: the tool at q, the fixtures' residuals and blocks there.
   probe.probe(q, res.before);
   for (std::size_t f = 0; f < fixtures.size(); ++f) res.residuals_before[f] = fixtures[f]->residual(res.before);
+  if (cycle.screen.run(res.before, cycle.rows)) cycle.blocks.leave_out(cycle.screen.left_out());
   if (!cycle.blocks.linearize(res.before)) {
     res.solve_time_s = 0.0;
     return hold(CycleStatus::invalid_input);

@@ -29,7 +29,8 @@ CycleWorkspace::CycleWorkspace(const RobotModel& m, const std::vector<std::uniqu
       reach(n, 0),
       solver(n, max_rows, 0, qp_settings(c)),
       rows(blocks, c, max_rows),
-      loop(rows, solver, c, max_rows, n) {
+      loop(rows, solver, c, max_rows, n),
+      screen(m, f, c) {
   objective.H = MatX::Zero(n, n);
   objective.g = VecX::Zero(n);
   bounds.lb = VecX::Zero(n);

@@ -6,6 +6,7 @@
 
 #include "block_plan.hpp"
 #include "cut_loop.hpp"
+#include "fixture_screen.hpp"
 #include "qp_assembly.hpp"
 #include "row_generator.hpp"
 #include "solve_log.hpp"
@@ -37,6 +38,7 @@ struct CycleWorkspace {
   ActiveSetQp solver;
   RowGenerator rows;
   CutLoop loop;
+  FixtureScreen screen;
   SolveLog log;
   std::unique_ptr<ModeSolver> modes;
 

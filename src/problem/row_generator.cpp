@@ -251,4 +251,10 @@ int RowGenerator::fixture_of_row(int row) const noexcept {
   return blocks_->fixture_of(tags_[static_cast<std::size_t>(row)].block);
 }
 
+bool RowGenerator::remembers_fixture(int f) const noexcept {
+  for (const RowTag& t : memory_)
+    if (blocks_->fixture_of(t.block) == f) return true;
+  return false;
+}
+
 }  // namespace vfix::detail

@@ -51,6 +51,8 @@ class RowGenerator {
   void remember(const QpResult& r, const QpProblem& pb) noexcept;
   /// The fixture row `row` of the last solve belongs to.
   int fixture_of_row(int row) const noexcept;
+  /// Some remembered row (for the next cycle's warm start) belongs to fixture f.
+  bool remembers_fixture(int f) const noexcept;
 
  private:
   bool claim(const RowTag& tag) noexcept;

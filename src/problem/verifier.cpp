@@ -69,6 +69,7 @@ Verifier::Verdict Verifier::check(CycleWorkspace& cycle, const Eigen::Ref<const 
   for (std::size_t f = 0; f < cycle.fixtures.size(); ++f) {
     const double t = cycle.fixtures[f]->residual(res.after);
     res.residuals[f] = t;
+    if (t <= 0.0) continue;  // satisfied: within every threshold (each is > 0)
     if (cycle.fixtures[f]->options().role != FixtureRole::hard) continue;
     const double threshold = acceptance_threshold(cycle.blocks.fixture_allowance(static_cast<int>(f)), cycle.config);
     const double limit = std::max(threshold, res.residuals_before[f]);

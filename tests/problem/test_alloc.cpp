@@ -1,7 +1,7 @@
 // The cycle allocates nothing after setup, in linear and exact mode, on every path: normal
-// cycles with lazy rows and warm starts, recovery from outside a fixture (both recovery
-// stages), conflicts, the norm bound's multiplier search, verification corrections, the dead
-// band and invalid input. (Nonlinear mode calls NLopt, which allocates: not real-time.)
+// cycles with lazy rows and warm starts, fixtures left out of reach, recovery from outside a
+// fixture (both recovery stages), conflicts, the norm bound's multiplier search, verification
+// corrections, the dead band and invalid input. (Nonlinear mode calls NLopt, which allocates: not real-time.)
 #include <catch2/catch.hpp>
 
 #include <random>
@@ -44,6 +44,15 @@ std::vector<Scenario> scenarios(SolveMode mode, std::mt19937_64& rng) {
     sc.fixtures.push_back(std::make_unique<DirectionFixture>(s.axis, 0.01, soft));
     out.push_back(std::move(sc));
   }
+  {  // screening: no-go planes 0.1–2 mm away, left out of the problem while out of reach
+    Scenario sc{"no-go planes", retinal, {}, cfg, q_nom, 2e-5, 2e-4};
+    sc.fixtures.push_back(std::make_unique<PortRcmFixture>(s.tip - 0.01 * s.axis, 1e-5));
+    for (int i = 0; i < 16; ++i) {
+      const Vec3 n = random_unit(rng);
+      sc.fixtures.push_back(std::make_unique<PlaneFixture>(s.tip + (1e-4 + 1.2e-4 * i) * n, n, PlaneSide::below, 1e-6));
+    }
+    out.push_back(std::move(sc));
+  }
   {  // recovery: the tip starts 2 mm outside a dot (bounds-only recovery stage every cycle)
     Scenario sc{"recovery", retinal, {}, cfg, q_nom, 1e-6, 0.0};
     sc.fixtures.push_back(std::make_unique<DotFixture>(s.tip + Vec3(0.002, 0.0, 0.001), 1e-6));
@@ -77,7 +86,7 @@ TEST_CASE("the cycle does not allocate after setup (linear and exact mode)", "[p
     WARN("allocation counting disabled in this build (sanitizers): skipped");
     return;
   }
-  const int cycles = vfix::test::count(12500);  // 4 scenarios × 2 modes: 10⁵ cycles
+  const int cycles = vfix::test::count(12500);  // 5 scenarios × 2 modes: 1.25·10⁵ cycles
   for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
     std::mt19937_64 rng(vfix::test::seed() + 40);
     auto list = scenarios(mode, rng);
