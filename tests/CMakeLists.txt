@@ -23,8 +23,10 @@ foreach(layer kinematics solvers fixtures problem control tool reliability)
     if(TARGET vfix_tool)
       add_dependencies(vfix_tests_${layer} vfix_tool)
     endif()
+    # A name that selects nothing (a ";" splits it as a CMake list) must fail, not pass empty.
     catch_discover_tests(vfix_tests_${layer} TEST_PREFIX "${layer}: "
-      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      EXTRA_ARGS --warn NoTests)
   endif()
 endforeach()
 

@@ -177,7 +177,7 @@ TEST_CASE("loopback: write_error refuses the command, which never reaches the jo
   CHECK(d.write(command(VecX::Constant(1, 0.03), 6 * kDt)) == DriverReturn::error);  // latched
 }
 
-TEST_CASE("loopback: a dropped command is lost and counted; the joints keep the old set-point") {
+TEST_CASE("loopback: a dropped command is lost and counted, the joints keep the old set-point") {
   LoopbackSettings s;
   s.faults = {{0.0025, FaultKind::drop, 0.0}, {0.0026, FaultKind::drop, 0.0}};
   s.record_capacity = 16;

@@ -102,7 +102,7 @@ TEST_CASE("realtime loop: paced by the wall clock, every cycle in the telemetry 
   }
 }
 
-TEST_CASE("realtime loop: inputs arrive with their post times; the watchdog holds when posts stop") {
+TEST_CASE("realtime loop: inputs arrive with their post times, the watchdog holds when posts stop") {
   Rig rig;
   const ControllerSettings& cs = rig.controller.settings();
   BasicRealtimeLoop<ProbeCycle> loop(rig.controller, rig.clock, {.max_cycles = 250});
@@ -137,7 +137,7 @@ TEST_CASE("realtime loop: inputs arrive with their post times; the watchdog hold
   CHECK(held_after == after);
 }
 
-TEST_CASE("realtime loop: stop() ends an unbounded run and deactivates the driver; start() again") {
+TEST_CASE("realtime loop: stop() ends an unbounded run and deactivates the driver, start() again") {
   Rig rig;
   BasicRealtimeLoop<ProbeCycle> loop(rig.controller, rig.clock);
   for (int round = 0; round < 2; ++round) {
@@ -155,7 +155,7 @@ TEST_CASE("realtime loop: stop() ends an unbounded run and deactivates the drive
   }
 }
 
-TEST_CASE("realtime loop: settings are validated; real-time scheduling is reported, never fatal") {
+TEST_CASE("realtime loop: settings are validated, real-time scheduling is reported, never fatal") {
   Rig rig(10.0);  // one post before start() keeps every cycle running the cycle
   using Loop = BasicRealtimeLoop<ProbeCycle>;
   CHECK_THROWS_WITH(Loop(rig.controller, rig.clock, {.priority = 200}), Catch::Contains("priority"));

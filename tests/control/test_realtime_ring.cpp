@@ -25,7 +25,7 @@ struct Record {
 };
 }  // namespace
 
-TEST_CASE("spsc ring: first in first out; a full ring refuses and counts") {
+TEST_CASE("spsc ring: first in first out, a full ring refuses and counts") {
   CHECK_THROWS_WITH(SpscRing<Record>(0), Catch::Contains("capacity"));
   SpscRing<Record> ring(5);
   CHECK(ring.capacity() == 8);

@@ -60,7 +60,7 @@ TEST_CASE("Jacobian = central finite differences on the shipped robots") {
   }
 }
 
-TEST_CASE("Jacobian: columns of joints downstream of the link are zero; prismatic columns") {
+TEST_CASE("Jacobian: columns of joints downstream of the link are zero, prismatic columns") {
   const RobotModel model = load_urdf_file(shipped("retinal_robot.urdf"), "tool_tip");
   KinematicsWorkspace ws(model);
   std::mt19937_64 rng(test::seed());

@@ -13,7 +13,7 @@
 using namespace vfix;
 using namespace vfix::ptest;
 
-TEST_CASE("the tool probe is FK at q: tip, unit axis, tip Jacobian; the cycle reads the same tool", "[problem]") {
+TEST_CASE("the tool probe is FK at q: tip, unit axis, tip Jacobian, the cycle reads the same tool", "[problem]") {
   std::mt19937_64 rng(vfix::test::seed());
   const RobotModel robot = retinal_robot();
   CycleConfig cfg;

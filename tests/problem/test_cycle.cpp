@@ -121,7 +121,7 @@ TEST_CASE("without fixtures the step is the damped least-squares solution of Eq.
   CHECK(checked > vfix::test::count(50) / 2);
 }
 
-TEST_CASE("the increment and position limits hold; a joint outside its limits is brought back", "[problem]") {
+TEST_CASE("the increment and position limits hold, a joint outside its limits is brought back", "[problem]") {
   const RobotModel robot = cartesian_tool(0.01, 0.5);
   CycleConfig cfg;
   CycleSolver solver(robot, none(), cfg);

@@ -97,7 +97,7 @@ TEST_CASE("tremor: the spectrum peaks at the given frequency and is band-limited
   }
 }
 
-TEST_CASE("tremor: reproducible by seed; zero amplitude is silent; bad settings throw") {
+TEST_CASE("tremor: reproducible by seed, zero amplitude is silent, bad settings throw") {
   vfix::TremorSettings t;
   t.amplitude = 1e-4;
   t.seed = 7;
@@ -202,7 +202,7 @@ TEST_CASE("inputs: circle keeps the tip on the circle and turns once per period"
   CHECK(path == Approx(2 * std::numbers::pi * s.radius).epsilon(1e-4));
 }
 
-TEST_CASE("inputs: file rows are replayed, then zero; next() does not allocate") {
+TEST_CASE("inputs: file rows are replayed, then zero, next() does not allocate") {
   vfix::InputSettings s;
   s.kind = vfix::InputKind::file;
   s.increments.resize(6, 3);

@@ -60,7 +60,7 @@ std::size_t column(const std::vector<std::string>& header, const std::string& na
 
 }  // namespace
 
-TEST_CASE("vfix run: a conflict is named in the CSV, the JSON and the summary; ok and --strict") {
+TEST_CASE("vfix run: a conflict is named in the CSV, the JSON and the summary, ok and --strict") {
   const std::string s = conflict_scenario();
   const auto csv = temp_dir() / "conflict.csv";
   const auto r = run_tool({"run", s, "--out", csv.string(), "--json"});
@@ -116,7 +116,7 @@ TEST_CASE("vfix run --dump-failures: every failing cycle's QP, replayed by vfix 
   }
 }
 
-TEST_CASE("vfix run --every N writes cycles 0, N, 2N, ...; the summary still covers all") {
+TEST_CASE("vfix run --every N writes cycles 0, N, 2N, ..., the summary still covers all") {
   const auto all = temp_dir() / "every1.csv", some = temp_dir() / "every7.csv";
   REQUIRE(run_tool({"run", dot_scenario(), "--out", all.string(), "--quiet"}).exit_code == 0);
   const auto r = run_tool({"run", dot_scenario(), "--out", some.string(), "--every", "7", "--json"});
@@ -133,7 +133,7 @@ TEST_CASE("vfix run --every N writes cycles 0, N, 2N, ...; the summary still cov
         "vfix run: --every: expected an integer in [1, 1000000000], got '0'\n");
 }
 
-TEST_CASE("vfix run: --quiet --json prints only the JSON; a note without --out; --progress") {
+TEST_CASE("vfix run: --quiet --json prints only the JSON, a note without --out, --progress") {
   const auto quiet = run_tool({"run", dot_scenario(), "--quiet", "--json"});
   CHECK(quiet.exit_code == 0);
   CHECK(quiet.err.empty());

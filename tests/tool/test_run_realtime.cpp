@@ -135,7 +135,7 @@ TEST_CASE("vfix run --realtime: real duration, timing in the JSON, the simulated
   }
 }
 
-TEST_CASE("run_scenario realtime: a stalled operator; its cycles miss, the watchdog holds, the run resumes") {
+TEST_CASE("run_scenario realtime: a stalled operator, its cycles miss, the watchdog holds, the run resumes") {
   const vfix::Scenario s = vfix::load_scenario(open_loop_scenario());
   vfix::TrajectoryTable table;
   vfix::TableTrajectorySink keep(table);

@@ -348,7 +348,7 @@ TEST_CASE("vfix run: a file input is replayed increment by increment") {
   CHECK((csv.vec(399, "tip_") - csv.vec(299, "tip_")).norm() < 1e-9);  // zero after the last row
 }
 
-TEST_CASE("vfix run: default labels name the residual columns; a label shared by phases is one column") {
+TEST_CASE("vfix run: default labels name the residual columns, a label shared by phases is one column") {
   const auto yaml = vfix::test::temp_dir() / "labels.yaml";
   vfix::test::write_text(yaml,
                          "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +

@@ -20,7 +20,7 @@ vfix::Scenario shipped(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("run_scenario: the table and the CSV hold the same trajectory; the report matches it") {
+TEST_CASE("run_scenario: the table and the CSV hold the same trajectory, the report matches it") {
   const vfix::Scenario s = shipped("sphere");
   vfix::TrajectoryTable table;
   vfix::TableTrajectorySink keep(table);
@@ -74,7 +74,7 @@ TEST_CASE("run_scenario: the table and the CSV hold the same trajectory; the rep
   CHECK(j.at("ok") == report.ok());
 }
 
-TEST_CASE("run_scenario: progress reaches the total; every N thins only the trajectory") {
+TEST_CASE("run_scenario: progress reaches the total, every N thins only the trajectory") {
   const vfix::Scenario s = shipped("dot");
   std::vector<std::int64_t> seen;
   vfix::TrajectoryTable table;

@@ -3,7 +3,8 @@ file(GLOB viewer_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 if(viewer_test_sources)
   add_executable(vfix_tests_viewer ${viewer_test_sources})
   target_link_libraries(vfix_tests_viewer PRIVATE vfix_test_support vfix_warnings nlohmann_json::nlohmann_json)
-  catch_discover_tests(vfix_tests_viewer TEST_PREFIX "viewer: " WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  catch_discover_tests(vfix_tests_viewer TEST_PREFIX "viewer: " WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  EXTRA_ARGS --warn NoTests)
 endif()
 
 set(viewer_dir ${PROJECT_SOURCE_DIR}/viewer)

@@ -105,7 +105,7 @@ TEST_CASE("base64: the RFC 4648 test vectors") {
   for (const auto& [in, out] : vectors) CHECK(viewer_detail::base64(in) == out);
 }
 
-TEST_CASE("kept cycles: every stride-th, each status change, the last; worst values kept") {
+TEST_CASE("kept cycles: every stride-th, each status change, the last, worst values kept") {
   const TrajectoryTable t = table(100);
   const auto kept = viewer_detail::kept_rows(t, 40);
   CHECK(kept == std::vector<std::size_t>{0, 40, 50, 60, 80, 99});
