@@ -130,6 +130,16 @@ double allowance(PyCycleSolver& self, const py::handle& label, const py::handle&
   return fixture_allowance(s.fixture(i), tool_state(self, q), s.config());
 }
 
+py::dict conditioning_dict(const TaskConditioning& c) {
+  py::dict d;
+  d["sigma_min"] = c.sigma_min;
+  d["sigma_max"] = c.sigma_max;
+  d["weak_direction"] = Vec3(c.weak_direction);
+  d["lost_directions"] = c.lost_directions;
+  d["damping"] = c.damping;
+  return d;
+}
+
 void bind_config(py::module_& m) {
   SettingsClass<CycleConfig> c(m, "CycleConfig", "Settings of one control cycle (see docs/cycle.md); SI units");
   c.real("dt", &CycleConfig::dt, "cycle period [s]")
@@ -167,6 +177,19 @@ void bind_config(py::module_& m) {
       .real("qp_feasibility_tolerance", &CycleConfig::qp_feasibility_tolerance, "QP feasibility tolerance [m or rad]")
       .real("nlopt_xtol_rel", &CycleConfig::nlopt_xtol_rel, "SLSQP relative tolerance on dq")
       .integer("nlopt_max_evaluations", &CycleConfig::nlopt_max_evaluations, "cap on SLSQP evaluations per cycle")
+      .real("regularization", &CycleConfig::regularization, "weight of the joint metric relative to the task, (0, 1)")
+      .custom(
+          "joint_weights", [](const CycleConfig& k) { return VecX(k.joint_weights); },
+          [](CycleConfig& k, py::handle v) { k.joint_weights = v.cast<VecX>(); },
+          "w_k of the joint metric per moving joint (empty: all 1)")
+      .real("posture_weight", &CycleConfig::posture_weight, "null-space pull toward posture_nominal [1/s]")
+      .custom(
+          "posture_nominal", [](const CycleConfig& k) { return VecX(k.posture_nominal); },
+          [](CycleConfig& k, py::handle v) { k.posture_nominal = v.cast<VecX>(); },
+          "nominal posture [m or rad] (empty: the middle of the limits)")
+      .real("singular_threshold", &CycleConfig::singular_threshold, "sigma_min/sigma_max below which the step is damped")
+      .real("singular_damping", &CycleConfig::singular_damping, "relative lambda^2 at sigma_min = 0")
+      .real("limit_zone", &CycleConfig::limit_zone, "velocity-damper zone before each limit, fraction of the range")
       .finish();
 }
 
@@ -213,6 +236,9 @@ void bind_result(py::module_& m) {
       .def_property_readonly("solves", [](const R& r) { return r.result.solves; })
       .def_property_readonly("corrections", [](const R& r) { return r.result.corrections; })
       .def_property_readonly("halvings", [](const R& r) { return r.result.halvings; })
+      .def_property_readonly(
+          "conditioning", [](const R& r) { return conditioning_dict(r.result.conditioning); },
+          "sigma_min, sigma_max [m/s], weak_direction, lost_directions, damping at q")
       .def_property_readonly("recovering", [](const R& r) { return r.result.recovering; })
       .def_property_readonly(
           "solve_time_s", [](const R& r) { return r.result.solve_time_s; }, "solver only [s]")

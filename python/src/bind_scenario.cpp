@@ -46,6 +46,19 @@ py::dict trajectory(const ScenarioRun& run) {
   return out;
 }
 
+py::dict tracking_dict(const TrackingReport& t) {
+  py::dict d;
+  d["asked_path"] = t.asked_path;
+  d["achieved_path"] = t.achieved_path;
+  d["ratio"] = t.ratio();
+  d["worst_angle"] = t.worst_angle;
+  d["cycles_at_limit"] = t.cycles_at_limit;
+  d["sigma_min"] = t.sigma_min;
+  d["singular_cycles"] = t.singular_cycles;
+  d["singular_at_start"] = t.singular_at_start;
+  return d;
+}
+
 py::list phase_reports(const ScenarioRun& run) {
   py::list phases;
   for (const PhaseReport& p : run.report.phases) {
@@ -66,6 +79,7 @@ py::list phase_reports(const ScenarioRun& run) {
     d["name"] = name_str(p.name);
     d["cycles"] = p.cycles;
     d["fixtures"] = fixtures;
+    d["tracking"] = tracking_dict(p.tracking);
     phases.append(d);
   }
   return phases;

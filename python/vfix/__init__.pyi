@@ -175,6 +175,13 @@ class CycleConfig:
     qp_feasibility_tolerance: float
     nlopt_xtol_rel: float
     nlopt_max_evaluations: int
+    regularization: float
+    joint_weights: Vector
+    posture_weight: float
+    posture_nominal: Vector
+    singular_threshold: float
+    singular_damping: float
+    limit_zone: float
     def __init__(self, **fields: Any) -> None: ...
 
 class ToolState:
@@ -220,6 +227,8 @@ class CycleResult:
     def corrections(self) -> int: ...
     @property
     def halvings(self) -> int: ...
+    @property
+    def conditioning(self) -> dict[str, Any]: ...
     @property
     def recovering(self) -> bool: ...
     @property

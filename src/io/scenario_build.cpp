@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "fixture_types.hpp"
+#include "scenario_sections.hpp"
 #include "vfix/io/scenario.hpp"
 #include "vfix/kinematics/urdf.hpp"
 #include "yaml_reader.hpp"
@@ -25,6 +26,17 @@ std::int64_t Scenario::total_cycles() const noexcept {
 
 double Scenario::total_duration() const noexcept { return static_cast<double>(total_cycles()) / control.rate_hz; }
 
+int detail::moving_joint(const Reader& r, const RobotModel& model, const std::string& path, const std::string& name) {
+  const int k = model.find_joint(name);
+  if (k < 0) {
+    std::string names;
+    for (int j = 0; j < model.dof(); ++j) names += (j ? ", " : "") + model.joint(j).name;
+    r.fail(path, "no moving joint of that name on the chain " + model.base_link() + " → " + model.tip_link() +
+                     " (moving joints: " + names + ")");
+  }
+  return k;
+}
+
 RobotModel load_robot(const Scenario& s) {
   const Reader r(s.file);
   std::optional<RobotModel> model;
@@ -34,14 +46,8 @@ RobotModel load_robot(const Scenario& s) {
     r.fail("robot", e.what());
   }
   for (const auto& [name, value] : s.robot.q0) {
-    const int k = model->find_joint(name);
     const std::string path = "robot.q0." + name;
-    if (k < 0) {
-      std::string names;
-      for (int j = 0; j < model->dof(); ++j) names += (j ? ", " : "") + model->joint(j).name;
-      r.fail(path, "no moving joint of that name on the chain " + model->base_link() + " → " + model->tip_link() +
-                       " (moving joints: " + names + ")");
-    }
+    const int k = detail::moving_joint(r, *model, path, name);
     const double lo = model->lower_limits()[k], hi = model->upper_limits()[k];
     if (value < lo || value > hi)
       r.fail(path, "expected a value within the joint limits [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(value));
@@ -85,6 +91,7 @@ CycleConfig make_cycle_config(const Scenario& s) {
   c.velocity_scale = s.control.velocity_scale;
   c.step_norm_max = s.control.step_norm_max;
   c.dead_band = s.control.dead_band;
+  c.posture_weight = s.control.posture_weight;
   c.tip_link = -1;
   c.tip_point = s.robot.tip_offset;
   c.tool_axis = s.robot.tool_axis;

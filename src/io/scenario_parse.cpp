@@ -35,10 +35,30 @@ void parse_robot(const Reader& r, const YAML::Node& node, const std::string& dir
   }
 }
 
+/// control.posture and control.joint_weights (joint names are checked against the robot later).
+void parse_redundancy(const Reader& r, const MapView& m, ControlSpec& out) {
+  if (m.has("posture")) {
+    MapView p(r, m.get("posture"), m.child("posture"));
+    p.allow({"weight", "nominal"});
+    if (p.has("weight"))
+      out.posture_weight = r.number(p.get("weight"), p.child("weight"), "a rate in [0, rate_hz] [1/s]", 0.0, 1e5);
+    if (p.has("nominal")) {
+      MapView q(r, p.get("nominal"), p.child("nominal"));
+      for (const auto& key : q.keys())
+        out.posture_nominal.emplace_back(key, r.number(q.get(key), q.child(key), "a joint position [m or rad]"));
+    }
+  }
+  if (m.has("joint_weights")) {
+    MapView w(r, m.get("joint_weights"), m.child("joint_weights"));
+    for (const auto& key : w.keys())
+      out.joint_weights.emplace_back(key, r.positive(w.get(key), w.child(key), " (joint metric weight)"));
+  }
+}
+
 void parse_control(const Reader& r, const YAML::Node& node, ControlSpec& out) {
   MapView m(r, node, "control");
   m.allow({"rate_hz", "solver", "input_weights", "damping", "velocity_scale", "step_norm_max", "dead_band",
-           "input_timeout_s", "state_timeout_s"});
+           "input_timeout_s", "state_timeout_s", "posture", "joint_weights"});
   if (m.has("rate_hz"))
     out.rate_hz = r.number(m.get("rate_hz"), m.child("rate_hz"), "a rate in [1, 100000] Hz", 1.0, 1e5);
   if (m.has("solver")) {
@@ -65,6 +85,7 @@ void parse_control(const Reader& r, const YAML::Node& node, ControlSpec& out) {
     out.input_timeout_s = r.positive(m.get("input_timeout_s"), m.child("input_timeout_s"), " [s]");
   if (m.has("state_timeout_s"))
     out.state_timeout_s = r.positive(m.get("state_timeout_s"), m.child("state_timeout_s"), " [s]");
+  parse_redundancy(r, m, out);
 }
 
 void parse_driver(const Reader& r, const YAML::Node& node, DriverSpec& out) {

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "phase_recorder.hpp"
+#include "tracking.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
 #include "vfix/io/scenario_checks.hpp"
 #include "vfix/problem/tool_probe.hpp"
@@ -67,7 +68,7 @@ void check_units(const Scenario& s, const RobotModel& model, const RunOptions& o
 RunSetup::RunSetup(const Scenario& s, const RunOptions& options)
     : model(load_robot(s)),
       q0(initial_positions(s, model)),
-      config(make_cycle_config(s)),
+      config(make_cycle_config(s, model)),
       clock(options.clock != nullptr ? options.clock : &still_clock) {
   if (options.every < 1) throw std::invalid_argument("run_scenario: every must be at least 1");
   if (options.failure_capacity < 0) throw std::invalid_argument("run_scenario: failure_capacity must be >= 0");
@@ -136,8 +137,10 @@ class PhaseLoop {
       OperatorInputGenerator& input = setup_.inputs[p];
       input.start(current);
       detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p]);
-      for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k) cycle(s_.phases[p], input, recorder, current);
+      detail::TrackingRecorder tracking(setup_.model, current);
+      for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k) cycle(s_.phases[p], input, recorder, tracking, current);
       phases.push_back(recorder.finish());
+      finish_tracking(tracking, phases.back());
     }
     report_progress("done");
     return phases;
@@ -146,7 +149,7 @@ class PhaseLoop {
  private:
   /// One cycle from the tool state `current`, which becomes the state after it.
   void cycle(const PhaseSpec& phase, OperatorInputGenerator& input, detail::PhaseRecorder& recorder,
-             ToolState& current) {
+             detail::TrackingRecorder& tracking, ToolState& current) {
     Controller& ctl = *setup_.controller;
     if (options_.paced) setup_.clock->sleep_until(ctl.next_cycle_time());
     const double t = std::max(ctl.next_cycle_time(), setup_.clock->now());
@@ -159,6 +162,7 @@ class PhaseLoop {
       q_row_ = tel.measured;
     current = probe_.at(q_row_);
     const std::string& conflict = recorder.record(tel, current, residuals_, active_);
+    achieved_ = tracking.record(in, tel, q_row_, current);
     if (cycle_ % options_.every == 0 && !options_.sinks.empty()) write_row(phase, tel, in, input, current, conflict);
     ++cycle_;
     if (cycle_ % progress_step_ == 0) report_progress(phase.name);
@@ -183,7 +187,18 @@ class PhaseLoop {
     row.residuals = residuals_;
     row.residual_active = active_;
     row.conflict = conflict;
+    row.achieved = achieved_;
+    row.sigma_min = tel.result != nullptr ? tel.result->conditioning.sigma_min : std::numeric_limits<double>::quiet_NaN();
     for (TrajectorySink* sink : options_.sinks) sink->row(row);
+  }
+
+  /// The phase's tracking figures, and the warning when it started near a singularity.
+  void finish_tracking(const detail::TrackingRecorder& tracking, PhaseReport& phase) {
+    phase.tracking = tracking.finish();
+    const std::string warning = detail::singular_start_warning(phase.name, phase.tracking);
+    if (warning.empty()) return;
+    setup_.warnings.push_back(warning);
+    if (options_.warning) options_.warning(warning);
   }
 
   void report_progress(std::string_view phase) {
@@ -198,6 +213,7 @@ class PhaseLoop {
   std::vector<double> residuals_;
   std::vector<std::uint8_t> active_;
   VecX q_row_;
+  Vec3 achieved_ = Vec3::Zero();  // the tip's displacement in the last cycle
   std::int64_t cycle_ = 0;
   std::int64_t total_;
   std::int64_t progress_step_;

@@ -22,6 +22,10 @@ void parse_input(const Reader& r, const YAML::Node& node, const std::string& pat
 void assign_labels(const Reader& r, PhaseSpec& phase, const std::vector<bool>& given);
 /// A file named by `key` (as given in the scenario), resolved against `dir`; fails with both
 /// paths when it is not a regular file.
+/// Index of the moving joint `name` of `model`. @throws ScenarioError at `path` listing the
+/// chain's moving joints when there is none of that name.
+int moving_joint(const Reader& r, const RobotModel& model, const std::string& path, const std::string& name);
+
 std::string existing_file(const Reader& r, const std::string& key, const std::string& given, const std::string& dir);
 
 }  // namespace vfix::detail

@@ -11,6 +11,7 @@ constexpr const char* kToolColumns[] = {"tip_x",  "tip_y",    "tip_z",    "axis_
                                         "axis_z", "solve_us", "cycle_us", "qp_iterations"};
 constexpr const char* kInputColumns[] = {"in_dx", "in_dy",    "in_dz",    "in_rx",   "in_ry",
                                          "in_rz", "tremor_x", "tremor_y", "tremor_z"};
+constexpr const char* kTrackingColumns[] = {"achieved_dx", "achieved_dy", "achieved_dz", "sigma_min"};
 
 /// The numeric values of a row, in the order of numeric_column_names().
 template <class Put>
@@ -26,6 +27,8 @@ void for_each_number(const TrajectoryRow& r, Put&& put) {
   for (int j = 0; j < 3; ++j) put(r.input_linear[j]);
   for (int j = 0; j < 3; ++j) put(r.input_angular[j]);
   for (int j = 0; j < 3; ++j) put(r.tremor[j]);
+  for (int j = 0; j < 3; ++j) put(r.achieved[j]);
+  put(r.sigma_min);
   for (std::size_t c = 0; c < r.residuals.size(); ++c)
     put(r.residual_active[c] ? r.residuals[c] : std::numeric_limits<double>::quiet_NaN());
 }
@@ -37,6 +40,7 @@ std::vector<std::string> TrajectoryLayout::numeric_column_names() const {
   for (const auto& j : joint_names) names.push_back("q_" + j);
   names.insert(names.end(), std::begin(kToolColumns), std::end(kToolColumns));
   names.insert(names.end(), std::begin(kInputColumns), std::end(kInputColumns));
+  names.insert(names.end(), std::begin(kTrackingColumns), std::end(kTrackingColumns));
   for (const auto& l : fixture_labels) names.push_back("res_" + l);
   return names;
 }
@@ -67,6 +71,8 @@ void CsvTrajectorySink::row(const TrajectoryRow& r) {
   for (int j = 0; j < 3; ++j) csv_.number(r.input_linear[j]);
   for (int j = 0; j < 3; ++j) csv_.number(r.input_angular[j]);
   for (int j = 0; j < 3; ++j) csv_.number(r.tremor[j]);
+  for (int j = 0; j < 3; ++j) csv_.number(r.achieved[j]);
+  csv_.number(r.sigma_min);
   for (std::size_t c = 0; c < r.residuals.size(); ++c) {
     if (r.residual_active[c])
       csv_.number(r.residuals[c]);

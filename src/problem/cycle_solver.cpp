@@ -71,6 +71,15 @@ const CycleConfig& checked(const CycleConfig& c) {
   if (!std::isfinite(c.nlopt_xtol_rel) || c.nlopt_xtol_rel <= 0.0)
     bad("nlopt_xtol_rel", "a finite number > 0", c.nlopt_xtol_rel);
   if (c.nlopt_max_evaluations < 1) bad("nlopt_max_evaluations", "an integer >= 1", c.nlopt_max_evaluations);
+  if (!std::isfinite(c.regularization) || c.regularization <= 0.0 || c.regularization >= 1.0)
+    bad("regularization", "a number in (0, 1)", c.regularization);
+  if (!std::isfinite(c.posture_weight) || c.posture_weight < 0.0 || c.posture_weight * c.dt > 1.0)
+    bad("posture_weight", "a rate in [0, 1/dt] [1/s]", c.posture_weight);
+  if (!std::isfinite(c.singular_threshold) || c.singular_threshold < 0.0 || c.singular_threshold >= 1.0)
+    bad("singular_threshold", "a fraction in [0, 1)", c.singular_threshold);
+  finite_nonneg("singular_damping", c.singular_damping);
+  if (!std::isfinite(c.limit_zone) || c.limit_zone < 0.0 || c.limit_zone > 0.5)
+    bad("limit_zone", "a fraction in [0, 0.5] of each joint's range", c.limit_zone);
   return c;
 }
 
@@ -172,7 +181,8 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   }
   // Assemble the objective and the bounds of Eq. (1); plan each hard block's form and radii.
   const bool joints_outside = detail::build_bounds(model, cfg, q, false, cycle.bounds, cycle.objective);
-  detail::build_objective(res.before, in, cfg, fixtures, cycle.blocks, cycle.bounds, cycle.objective);
+  detail::build_objective(res.before, in, cfg, fixtures, cycle.blocks, cycle.bounds, cycle.metric, q, cycle.objective);
+  res.conditioning = cycle.objective.conditioning;
   // A block outside by less than the verification's slack keeps its form (see plan()).
   const double planning_slack = cfg.verify_tolerance + cfg.second_order_tolerance;
   detail::PlanVerdict plan = cycle.blocks.plan(cfg, planning_slack, false);

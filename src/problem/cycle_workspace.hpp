@@ -29,6 +29,7 @@ struct CycleWorkspace {
   double step_norm = 0.0;  ///< > 0: the ‖Δq‖ bound in use
 
   CycleBlocks blocks;
+  JointMetric metric;
   Objective objective;
   Bounds bounds;
   int max_rows = 0;

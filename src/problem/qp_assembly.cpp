@@ -3,6 +3,9 @@
 
 #include <algorithm>
 
+#include "limit_damper.hpp"
+#include "task_conditioning.hpp"
+
 namespace vfix::detail {
 
 namespace {
@@ -67,6 +70,22 @@ void add_soft_block(const ConstraintBlock& blk, double w2, Objective& objective)
   }
 }
 
+/// The secondary objective: ε·s·Σ W_k(Δq_k − Δq°_k)² (least joint motion in the metric, toward
+/// the posture target) plus the damped-least-squares term λ²·s·Σ W_k Δq_k², with s the operator
+/// terms' largest curvature in the metric so that both scale with the task.
+void add_joint_regularization(const JointMetric& metric, const CycleConfig& config, const Eigen::Ref<const VecX>& q,
+                              double damping, Objective& objective) noexcept {
+  const int n = metric.dof();
+  double s = 0.0;
+  for (int k = 0; k < n; ++k) s = std::max(s, objective.H(k, k) / metric.weight(k));
+  if (!(s > 0.0)) s = 1.0;  // no operator term: the metric alone picks the step
+  for (int k = 0; k < n; ++k) {
+    const double w = 2.0 * s * metric.weight(k);
+    objective.H(k, k) += w * (config.regularization + damping);
+    objective.g[k] -= w * config.regularization * metric.posture_step(k, q[k]);
+  }
+}
+
 }  // namespace
 
 bool build_bounds(const RobotModel& model, const CycleConfig& config, const Eigen::Ref<const VecX>& q, bool relax,
@@ -80,8 +99,9 @@ bool build_bounds(const RobotModel& model, const CycleConfig& config, const Eige
     const double step = model.velocity_limits()[k] * config.velocity_scale * config.dt;
     const double lo = model.lower_limits()[k] - q[k];
     const double hi = model.upper_limits()[k] - q[k];
-    lb[k] = std::clamp(std::max(-step, lo), -step, step);
-    ub[k] = std::clamp(std::min(step, hi), -step, step);
+    const double zone = limit_zone_width(model.lower_limits()[k], model.upper_limits()[k], config.limit_zone);
+    lb[k] = std::clamp(std::max(-damped_approach(step, -lo, zone), lo), -step, step);
+    ub[k] = std::clamp(std::min(damped_approach(step, hi, zone), hi), -step, step);
     // relax: the return becomes a heavily weighted objective term w(Δq_k − forced_k)², so
     // the joint comes back as fast as the hard fixtures let it.
     double forced = 0.0;
@@ -122,8 +142,10 @@ void add_weighted_term(const ConstraintBlock& block, const Vec3& c, double e, do
 
 void build_objective(const ToolState& s, const OperatorInput& input, const CycleConfig& config,
                      const std::vector<std::unique_ptr<Fixture>>& fixtures, const CycleBlocks& blocks,
-                     const Bounds& bounds, Objective& objective) noexcept {
-  // Σ c‖JΔq − Δx^d‖² + soft terms: H = 2Σ cJᵀJ + λ²I + 2Σ w BᵀB, g = −2Σ cJᵀΔx^d + 2Σ w Bᵀa.
+                     const Bounds& bounds, const JointMetric& metric, const Eigen::Ref<const VecX>& q,
+                     Objective& objective) noexcept {
+  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2s(ε + λ²)W + λ₀²I + 2Σ w BᵀB,
+  // g = −2Σ cJᵀΔx^d − 2sεWΔq° + 2Σ w Bᵀa.
   MatX& H = objective.H;
   VecX& g = objective.g;
   const int n = static_cast<int>(s.jacobian.cols());
@@ -140,6 +162,8 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
     }
     g[i] = -cp * Jv.col(i).dot(dx) - cr * Jw.col(i).dot(dw);
   }
+  objective.conditioning = analyze_conditioning(Jv, metric, config);
+  add_joint_regularization(metric, config, q, objective.conditioning.damping, objective);
   for (int i = 0; i < n; ++i) H(i, i) += config.damping;
   for (std::size_t f = 0; f < fixtures.size(); ++f) {
     if (fixtures[f]->options().role != FixtureRole::soft) continue;

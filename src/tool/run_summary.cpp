@@ -40,6 +40,16 @@ std::string residuals_text(const PhaseReport& phase) {
   return res.empty() ? "(no fixtures)" : res;
 }
 
+/// How much of the asked motion reached the tip; only for phases that asked for motion.
+void print_tracking(std::FILE* out, const TrackingReport& t) {
+  if (!(t.asked_path > 0.0)) return;
+  std::fprintf(out, "%-16s %8s  tracking: asked %.4g mm, achieved along it %.4g mm (%.1f %%), worst angle %.3g°, ",
+               "", "", t.asked_path * 1e3, t.achieved_path * 1e3, 100.0 * t.ratio(),
+               t.worst_angle * 180.0 / std::numbers::pi);
+  std::fprintf(out, "cycles at a joint limit %lld, sigma_min %.3g mm/s\n", static_cast<long long>(t.cycles_at_limit),
+               t.sigma_min * 1e3);
+}
+
 void print_phase(std::FILE* out, const PhaseReport& phase) {
   std::fprintf(out, "%-16s %8lld  %-28s %s\n", phase.name.c_str(), static_cast<long long>(phase.cycles),
                counts_text(phase.status_counts).c_str(), residuals_text(phase).c_str());
@@ -48,6 +58,7 @@ void print_phase(std::FILE* out, const PhaseReport& phase) {
   if (phase.has_tremor)
     std::fprintf(out, "%-16s %8s  tremor: input %.1f µm RMS, tip %.2f µm RMS (%.1f dB below)\n", "", "",
                  phase.tremor_input_rms * 1e6, phase.tremor_tip_rms * 1e6, phase.tremor_attenuation_db());
+  print_tracking(out, phase.tracking);
 }
 
 void print_timing(std::FILE* out, const char* what, const TimingStats& t) {

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <random>
 
+#include "free_motion_oracle.hpp"
 #include "problem_testing.hpp"
 #include "support/seed.hpp"
 
@@ -93,6 +94,7 @@ TEST_CASE("without fixtures the step is the damped least-squares solution of Eq.
   CycleConfig cfg;
   cfg.orientation_weight = 0.01;
   cfg.damping = 1e-6;
+  cfg.limit_zone = 0.0;  // the bounds are the increment limits (the damper: test_redundancy.cpp)
   CycleSolver solver(robot, none(), cfg);
   int checked = 0;
   for (int c = 0; c < vfix::test::count(50); ++c) {
@@ -103,12 +105,8 @@ TEST_CASE("without fixtures the step is the damped least-squares solution of Eq.
     in.angular = 1e-8 * random_unit(rng);
     const CycleResult& r = solver.step(q, in);
     REQUIRE(r.status == CycleStatus::ok);
-    // Closed form: (2 JvᵀJv + 2c JωᵀJω + λ²I) Δq = 2 Jvᵀ dx + 2c Jωᵀ dr
-    const MatX Jv = s.jacobian.topRows<3>(), Jw = s.jacobian.bottomRows<3>();
-    const MatX H =
-        2 * Jv.transpose() * Jv + 2 * cfg.orientation_weight * Jw.transpose() * Jw + cfg.damping * MatX::Identity(6, 6);
-    const VecX rhs = 2 * Jv.transpose() * in.linear + 2 * cfg.orientation_weight * Jw.transpose() * in.angular;
-    const VecX expected = H.ldlt().solve(rhs);
+    // Closed form of the tracking terms, the joint metric, the posture target and the damping
+    const VecX expected = expected_free_step(robot, cfg, q, in);
     bool inside = true;
     for (int k = 0; k < 6; ++k) inside = inside && std::abs(expected[k]) < 0.9 * robot.velocity_limits()[k] * cfg.dt;
     if (!inside) continue;  // near a singularity the damped solution is large: bounds active

@@ -86,6 +86,13 @@ struct ControlSpec {
   double dead_band = 0.0;                ///< ‖Δq‖ below this is sent as zero
   double input_timeout_s = 0.03;         ///< operator-input watchdog [s]
   double state_timeout_s = 0.03;         ///< driver watchdog [s]
+  // ---- redundancy and singularities ----
+  /// control.posture.weight: rate of the null-space pull toward the nominal posture [1/s].
+  double posture_weight = CycleConfig{}.posture_weight;
+  /// control.posture.nominal: joint → position [m or rad]; a joint not named: its start (q0).
+  std::vector<std::pair<std::string, double>> posture_nominal;
+  /// control.joint_weights: joint → weight of the joint metric [-]; a joint not named: 1.
+  std::vector<std::pair<std::string, double>> joint_weights;
 };
 
 /// `driver:` (kind loopback, the only kind).
@@ -138,6 +145,10 @@ std::unique_ptr<Fixture> make_fixture(const Scenario& scenario, const FixtureSpe
 std::vector<std::unique_ptr<Fixture>> make_fixtures(const Scenario& scenario, const PhaseSpec& phase);
 /// The CycleConfig of `control:` and `robot:` (dt, mode, weights, tool axis, tip offset).
 CycleConfig make_cycle_config(const Scenario& scenario);
+/// The same with the per-joint settings resolved on `model` (from load_robot): joint weights,
+/// and the nominal posture (the start pose where control.posture.nominal names no value).
+/// @throws ScenarioError naming control.joint_weights.<joint> or control.posture.nominal.<joint>.
+CycleConfig make_cycle_config(const Scenario& scenario, const RobotModel& model);
 /// The ControllerSettings of `control:` (period, watchdogs, velocity scale).
 ControllerSettings make_controller_settings(const Scenario& scenario);
 

@@ -80,6 +80,27 @@ struct FixtureReport {
   bool violated_at_start = false;
 };
 
+/// How much of the operator's motion reached the tip over one phase (tracking.hpp).
+struct TrackingReport {
+  double asked_path = 0.0;     ///< Σ‖Δx^d‖ of the operator's wanted increments [m]
+  double achieved_path = 0.0;  ///< Σ Δtip·Δx^d/‖Δx^d‖: the tip's motion along the asked direction [m]
+  /// achieved_path / asked_path; NaN when nothing was asked.
+  double ratio() const noexcept;
+  /// Largest angle between the tip's motion and the asked one over the cycles that asked for
+  /// motion and moved (a fixture that refuses the motion makes it large) [rad].
+  double worst_angle = 0.0;
+  std::int64_t cycles_at_limit = 0;  ///< cycles after which some joint sat at a position limit
+  /// Smallest singular value of the translational Jacobian seen (TaskConditioning) [m/s];
+  /// +inf when no cycle was solved.
+  double sigma_min = 0.0;
+  /// Cycles in which a translational direction was near-singular (damped, followed in part).
+  std::int64_t singular_cycles = 0;
+  /// The phase's first cycle started near a singularity; weak_direction is the lost tip direction.
+  bool singular_at_start = false;
+  Vec3 weak_direction = Vec3::Zero();  ///< at the phase's first solved cycle (unit, base frame)
+  double sigma_at_start = 0.0;         ///< σ_min there [m/s]
+};
+
 struct PhaseReport {
   std::string name;
   std::int64_t cycles = 0;
@@ -94,6 +115,8 @@ struct PhaseReport {
   double tremor_tip_rms = 0.0;    ///< detrended RMS of the tip position [m]
   /// 20·log10(input_rms / tip_rms) [dB]; +inf when the tip did not move.
   double tremor_attenuation_db() const noexcept;
+  // ---- redundancy and singularities ----
+  TrackingReport tracking;
 };
 
 struct RunReport {

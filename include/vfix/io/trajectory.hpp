@@ -21,7 +21,8 @@ struct TrajectoryLayout {
   std::vector<std::string> fixture_labels;  ///< every phase's fixtures, order of first appearance
 
   /// Every column in CSV order: cycle, t, phase, status, q_<joint>…, tip_x…z, axis_x…z,
-  /// solve_us, cycle_us, qp_iterations, in_dx…in_rz, tremor_x…z, res_<label>…, conflict.
+  /// solve_us, cycle_us, qp_iterations, in_dx…in_rz, tremor_x…z, achieved_dx…dz, sigma_min,
+  /// res_<label>…, conflict.
   std::vector<std::string> column_names() const;
   /// The numeric columns (all but phase, status and conflict), in the same order.
   std::vector<std::string> numeric_column_names() const;
@@ -48,6 +49,10 @@ struct TrajectoryRow {
   std::span<const std::uint8_t> residual_active;
   /// Labels of the conflicting fixtures joined by '+', scenario order; empty when none.
   std::string_view conflict;
+  Vec3 achieved = Vec3::Zero();  ///< the tip's displacement this cycle [m]
+  /// Smallest singular value of the translational Jacobian at the cycle's start (NaN when the
+  /// solver did not run) [m/s]; see TaskConditioning.
+  double sigma_min = 0.0;
 };
 
 /// Receives the trajectory: begin() once, row() per recorded cycle, end() after the last.

@@ -102,6 +102,45 @@ struct CycleConfig {
   double nlopt_xtol_rel = 1e-10;
   /// Nonlinear mode: cap on SLSQP evaluations per cycle.
   int nlopt_max_evaluations = 500;
+  // ---- redundancy and singularities (problem layer); see docs/cycle.md ----
+  /// ε of the secondary objective ε·s·Σ_k W_k (Δq_k − Δq°_k)², W_k = w_k / d_k² with
+  /// d_k = q̇_max,k · velocity_scale · dt, s the operator terms' largest curvature in that metric:
+  /// of the steps the task leaves free (its null space) the one with the least joint motion in
+  /// units of each joint's speed, so metres and radians compare. Far below 1: the task is
+  /// followed, not traded: the task's weakest direction loses about ε·(σ_max/σ_min)² of its
+  /// motion (0.6 % at 1e-6 in a plane-VF test of the retinal robot, 7e-6 at 1e-9) [-].
+  double regularization = 1e-9;
+  /// w_k of the metric per moving joint (chain order), > 0; empty: all 1 [-].
+  VecX joint_weights;
+  /// Rate at which the null space is pulled toward posture_nominal [1/s], in [0, 1/dt]; 0: none.
+  /// The target step Δq° = −posture_weight·dt·(q − q_nom) (capped at d_k) enters only through
+  /// the regularization, so it moves what the task leaves free.
+  double posture_weight = 0.5;
+  /// Nominal posture per moving joint [m or rad]; empty: the middle of each joint's limits.
+  VecX posture_nominal;
+  /// A translational direction whose singular value σ (of J_v scaled by the joints' speeds) is
+  /// below singular_threshold·σ_max is near-singular: the step is damped, λ² growing as σ_min
+  /// falls (damped least squares), and the direction is reported lost [-].
+  double singular_threshold = 0.02;
+  /// ρ²: the damping λ² at σ_min = 0, relative to s [-].
+  double singular_damping = 0.01;
+  /// Width of the zone before each position limit in which a joint may approach the limit
+  /// only in proportion to its distance (velocity damper), as a fraction of the joint's range;
+  /// 0: the hard bound only [-].
+  double limit_zone = 0.05;
+};
+
+/// How well the tip can follow a translation at a pose (CycleResult::conditioning).
+struct TaskConditioning {
+  /// Smallest singular value of the translational Jacobian with each joint at its full speed
+  /// (in the joint metric): the tip speed reachable in the weakest direction [m/s]. A direction
+  /// with σ ≤ 10⁻⁹·σ_max (no joint moves the tip in it: a planar arm's normal) is left out.
+  double sigma_min = 0.0;
+  double sigma_max = 0.0;              ///< the largest [m/s]
+  Vec3 weak_direction = Vec3::Zero();  ///< unit tip direction of sigma_min (base frame)
+  /// Directions below singular_threshold·sigma_max: damped, followed only in part (0 to 3).
+  int lost_directions = 0;
+  double damping = 0.0;  ///< λ² applied, relative to the task's largest curvature [-]
 };
 
 /// CycleResult::conflicting / failed_fixture entries that are not fixtures.
@@ -129,6 +168,8 @@ struct CycleResult {
   bool recovering = false;                 ///< some hard fixture was violated at q
   QpStatus qp_status = QpStatus::not_run;  ///< outcome of the last QP (or SQP) solve this cycle
   std::vector<double> residuals_before;    ///< per fixture, true residual at q
+  // ---- redundancy and singularities ----
+  TaskConditioning conditioning;  ///< at q, this cycle
 };
 
 class CycleSolver {
