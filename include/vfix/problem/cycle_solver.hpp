@@ -108,8 +108,9 @@ struct CycleConfig {
   /// of the steps the task leaves free (its null space) the one with the least joint motion in
   /// units of each joint's speed, so metres and radians compare. Far below 1: the task is
   /// followed, not traded: the task's weakest direction loses about ε·(σ_max/σ_min)² of its
-  /// motion (0.6 % at 1e-6 in a plane-VF test of the retinal robot, 7e-6 at 1e-9) [-].
-  double regularization = 1e-9;
+  /// motion (0.6 % at 1e-6 in a plane-VF test of the retinal robot); too small and the null
+  /// space drifts on round-off (2.6 mm of opposed lift and insertion in 4 s at 1e-9) [-].
+  double regularization = 1e-7;
   /// w_k of the metric per moving joint (chain order), > 0; empty: all 1 [-].
   VecX joint_weights;
   /// Rate at which the null space is pulled toward posture_nominal [1/s], in [0, 1/dt]; 0: none.
