@@ -22,6 +22,11 @@ double facet_gauge(const ConstraintBlock& blk) noexcept {
   return gauge;
 }
 
+/// The planning slack of a block whose frame moved it by `moved` at q: the motion is forgiven
+/// with the slack (the block must land inside after the step, feed-forward); a strict plan
+/// (slack 0) forgives neither, so a frame too fast to follow is brought back as a violation.
+double forgiven(double slack, double moved) noexcept { return slack > 0.0 ? slack + moved : slack; }
+
 void check_block(const ConstraintBlock& blk, int dof, const std::string& who) {
   if (blk.dim < 1 || blk.dim > 3)
     throw std::invalid_argument(who + ": dim must be 1..3, got " + std::to_string(blk.dim));
@@ -39,6 +44,7 @@ CycleBlocks::CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, 
     : fixtures_(&fixtures), dof_(dof) {
   // Facet sets are immutable per fixture, so one linearization learns their sizes for good.
   first_block_.assign(fixtures.size() + 1, 0);
+  motion_.assign(fixtures.size(), 0.0);
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     if (!fixtures[i]) throw std::invalid_argument("CycleSolver: fixture " + std::to_string(i) + " is null");
     const int count = fixtures[i]->block_count();
@@ -69,12 +75,13 @@ CycleBlocks::CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, 
   }
 }
 
-bool CycleBlocks::linearize(const ToolState& s) noexcept {
+bool CycleBlocks::linearize(const ToolState& s, const FrameView& frames) noexcept {
   const auto& fixtures = *fixtures_;
   for (std::size_t i = 0; i < fixtures.size(); ++i) {
     const int b0 = first_block_[i], count = first_block_[i + 1] - b0;
     if (count == 0) continue;
-    fixtures[i]->linearize(s, std::span<ConstraintBlock>(blocks_.data() + b0, static_cast<std::size_t>(count)));
+    fixtures[i]->linearize(frames.next(static_cast<int>(i), s, FrameView::Slot::before),
+                           std::span<ConstraintBlock>(blocks_.data() + b0, static_cast<std::size_t>(count)));
     for (int b = b0; b < b0 + count; ++b) {
       ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
       blk.fixture = static_cast<int>(i);
@@ -127,6 +134,8 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
   const double r = std::max(blk.radius, 0.0);
   const double rate = blk.recovery_step > 0.0 ? blk.recovery_step : kInf;
   const double na = norm_k(blk.a, blk.dim);
+  const double moved = motion_of(b);
+  slack = forgiven(slack, moved);
   p.metric0 = na;
   const bool facets = polyhedral(blk, config);
   const double cos_t = facets ? std::cos(blk.facets->coverage_angle) : 1.0;
@@ -148,7 +157,7 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
   }
   p.form = form_in_use(blk, config, outside);
   p.recovering = outside;
-  p.r_eff = outside ? std::max(p.r_target, na - rate) : r;
+  p.r_eff = outside ? std::max(p.r_target, na - moved - rate) : r;
   p.r_rows = p.r_eff;
   if (p.form == BlockForm::facets) {
     p.r_rows = hold_gauge ? std::max(r_rows, gauge) : r_rows;
@@ -164,13 +173,15 @@ void CycleBlocks::plan_shell_inner(const CycleConfig& config, int b, double slac
   const double rate = blk.recovery_step > 0.0 ? blk.recovery_step : kInf;
   const double inner = std::max(blk.inner, 0.0);
   const double na = p.metric0;
+  const double moved = motion_of(b);
+  slack = forgiven(slack, moved);
   p.u.setZero();
   if (na > 0.0)
     for (int i = 0; i < blk.dim; ++i) p.u[i] = blk.a[i] / na;
   verdict.near_outside = verdict.near_outside || (inner > 0.0 && na < inner - tol);
   if (inner > 0.0 && na < inner - tol - slack) {
     p.inner_recovering = true;
-    p.inner_eff = std::min(inner, na + rate);
+    p.inner_eff = std::min(inner, na + moved + rate);
   } else {
     p.inner_eff = inner;
   }
@@ -183,12 +194,14 @@ void CycleBlocks::plan_scalar(const CycleConfig& config, int b, double slack, Pl
   const double r = std::max(blk.radius, 0.0);
   const double rate = blk.recovery_step > 0.0 ? blk.recovery_step : kInf;
   const double m0 = blk.shape == BlockShape::slab ? std::abs(blk.a[0]) : blk.a[0];
+  const double moved = motion_of(b);
+  slack = forgiven(slack, moved);
   p.metric0 = m0;
   p.form = form_in_use(blk, config, false);
   p.r_target = r;
   verdict.near_outside = verdict.near_outside || m0 > r + tol;
   p.recovering = m0 > r + tol + slack;
-  p.r_eff = p.recovering ? std::max(r, m0 - rate) : r;
+  p.r_eff = p.recovering ? std::max(r, m0 - moved - rate) : r;
   p.r_rows = p.r_eff;
 }
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "frame_view.hpp"
 #include "vfix/fixtures/fixture.hpp"
 #include "vfix/problem/allowance.hpp"
 #include "vfix/problem/cycle_solver.hpp"
@@ -53,8 +54,13 @@ class CycleBlocks {
   /// @throws std::invalid_argument naming the fixture and the block on a bad block.
   CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, const ToolState& s, int dof);
 
-  /// Linearizes every fixture at `s`; false when some block is not finite.
-  bool linearize(const ToolState& s) noexcept;
+  /// Linearizes every fixture at `s` (as its frame at t + dt sees it); false when some block
+  /// is not finite.
+  bool linearize(const ToolState& s, const FrameView& frames) noexcept;
+  /// How much of fixture f's violation at q its frame's motion over the cycle explains [m or
+  /// rad]: the plan forgives it (with the slack) and brings a violated block back at its rate
+  /// relative to the frame. 0 for a fixture on the base.
+  void set_frame_motion(int f, double motion) noexcept { motion_[static_cast<std::size_t>(f)] = motion; }
 
   /// Plans every hard block (docs/cycle.md, "Forms and recovery"). A block outside its form
   /// by more than `slack` is recovering; hold_gauge: a facet block outside its polytope but
@@ -87,11 +93,13 @@ class CycleBlocks {
   void plan_round(const CycleConfig& config, int b, double slack, bool hold_gauge, PlanVerdict& verdict) noexcept;
   void plan_shell_inner(const CycleConfig& config, int b, double slack, PlanVerdict& verdict) noexcept;
   void plan_scalar(const CycleConfig& config, int b, double slack, PlanVerdict& verdict) noexcept;
+  double motion_of(int b) const noexcept { return motion_[static_cast<std::size_t>(fixture_of(b))]; }
 
   const std::vector<std::unique_ptr<Fixture>>* fixtures_;
   int dof_ = 0;
   std::vector<ConstraintBlock> blocks_;
   std::vector<int> first_block_;  // per fixture, size fixtures + 1
+  std::vector<double> motion_;    // per fixture, set_frame_motion
   std::vector<BlockPlan> plan_;
   std::vector<int> hard_;
   int facet_total_ = 0;

@@ -108,16 +108,23 @@ struct CycleSolver::Impl {
   detail::StepNormBound step_norm;
   detail::Verifier verifier;
 
-  Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture>> f, CycleConfig c)
+  std::vector<double> residuals_next;  // per fixture, at q against its frame at t + dt
+
+  Impl(const RobotModel& m, std::vector<std::unique_ptr<Fixture>> f, CycleConfig c, const FrameSetup& frames)
       : model(m),
         fixtures(std::move(f)),
         cfg(checked(c)),
         probe(model, cfg),
         cycle(model, fixtures, cfg, probe, setup_state(model, probe)),
         step_norm(cycle.n),
-        verifier(cycle.n, most_blocks_per_fixture(cycle.blocks, fixtures.size()), step_norm) {}
+        verifier(cycle.n, most_blocks_per_fixture(cycle.blocks, fixtures.size()), step_norm),
+        residuals_next(fixtures.size(), 0.0) {
+    cycle.frames = detail::FrameView(frames, static_cast<int>(fixtures.size()), cycle.n);
+  }
 
-  const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& in) noexcept;
+  const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& in,
+                          std::span<const FrameState> frames) noexcept;
+  void sense_frames() noexcept;
   void begin_cycle() noexcept;
   const CycleResult& reject_input() noexcept;
   const CycleResult& hold(CycleStatus s) noexcept;
@@ -155,18 +162,43 @@ const CycleResult& CycleSolver::Impl::hold(CycleStatus s) noexcept {
   res.status = s;
   res.dq.setZero();
   res.after = res.before;  // same size: no allocation
-  for (std::size_t f = 0; f < fixtures.size(); ++f) res.residuals[f] = res.residuals_before[f];
+  // Held at q: against the frames at t + dt, where they are when the step would be reached.
+  const std::vector<double>& held = cycle.frames.active() ? residuals_next : res.residuals_before;
+  for (std::size_t f = 0; f < fixtures.size(); ++f) res.residuals[f] = held[f];
   return res;
 }
 
-const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, const OperatorInput& in) noexcept {
+void CycleSolver::Impl::sense_frames() noexcept {
+  // A fixture's residual at q is judged against its frame at t (its violation now); the part
+  // of the violation against the frame at t + dt that the frame's motion adds is the motion
+  // the plan forgives, so that a steadily moving frame is followed, not "recovered".
+  CycleResult& res = cycle.result;
+  cycle.frames.sense(res.before, cfg.dt);
+  for (std::size_t f = 0; f < fixtures.size(); ++f) {
+    const int i = static_cast<int>(f);
+    res.residuals_before[f] = fixtures[f]->residual(cycle.frames.now(i, res.before));
+    if (cycle.frames.frame_of(i) == kBaseFrame) {
+      residuals_next[f] = res.residuals_before[f];
+      continue;
+    }
+    residuals_next[f] = fixtures[f]->residual(cycle.frames.next(i, res.before, detail::FrameView::Slot::before));
+    cycle.blocks.set_frame_motion(i, std::max(0.0, residuals_next[f] - std::max(res.residuals_before[f], 0.0)));
+  }
+}
+
+const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, const OperatorInput& wanted,
+                                           std::span<const FrameState> frames) noexcept {
   CycleResult& res = cycle.result;
   begin_cycle();
-  if (q.size() != cycle.n || !q.allFinite() || !in.linear.allFinite() || !in.angular.allFinite()) return reject_input();
-  // Sense: the tool at q, the fixtures' residuals and blocks there.
+  if (q.size() != cycle.n || !q.allFinite() || !wanted.linear.allFinite() || !wanted.angular.allFinite())
+    return reject_input();
+  if (!cycle.frames.take(frames) || wanted.frame < kBaseFrame || wanted.frame >= cycle.frames.count())
+    return reject_input();
+  // Sense: the tool at q, the fixtures' residuals and blocks there (in their frames).
   probe.probe(q, res.before);
-  for (std::size_t f = 0; f < fixtures.size(); ++f) res.residuals_before[f] = fixtures[f]->residual(res.before);
-  if (!cycle.blocks.linearize(res.before)) {
+  sense_frames();
+  const OperatorInput in = cycle.frames.in_base(wanted, res.before.tip);
+  if (!cycle.blocks.linearize(res.before, cycle.frames)) {
     res.solve_time_s = 0.0;
     return hold(CycleStatus::invalid_input);
   }
@@ -202,14 +234,23 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
 // ------------------------------------------------------------------------------------------
 
 CycleSolver::CycleSolver(const RobotModel& model, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig config)
-    : impl_(std::make_unique<Impl>(model, std::move(fixtures), config)) {}
+    : impl_(std::make_unique<Impl>(model, std::move(fixtures), config, FrameSetup{})) {}
+CycleSolver::CycleSolver(const RobotModel& model, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig config,
+                         FrameSetup frames)
+    : impl_(std::make_unique<Impl>(model, std::move(fixtures), config, frames)) {}
 CycleSolver::~CycleSolver() = default;
 CycleSolver::CycleSolver(CycleSolver&&) noexcept = default;
 CycleSolver& CycleSolver::operator=(CycleSolver&&) noexcept = default;
 
 const CycleResult& CycleSolver::step(const Eigen::Ref<const VecX>& q, const OperatorInput& input) noexcept {
-  return impl_->step(q, input);
+  return impl_->step(q, input, impl_->cycle.frames.held());
 }
+const CycleResult& CycleSolver::step(const Eigen::Ref<const VecX>& q, const OperatorInput& input,
+                                     std::span<const FrameState> frames) noexcept {
+  return impl_->step(q, input, frames);
+}
+const Pose& CycleSolver::frame_pose(int i) const noexcept { return impl_->cycle.frames.pose_next(i); }
+int CycleSolver::frame_count() const noexcept { return impl_->cycle.frames.count(); }
 const QpProblem& CycleSolver::last_problem() const noexcept { return impl_->cycle.qp; }
 const RobotModel& CycleSolver::model() const noexcept { return impl_->model; }
 const CycleConfig& CycleSolver::config() const noexcept { return impl_->cfg; }

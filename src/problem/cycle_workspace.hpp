@@ -45,6 +45,7 @@ struct CycleWorkspace {
 
   VecX dq;  ///< the step being solved and verified
   CycleResult result;
+  FrameView frames;  ///< the fixtures' moving frames (none: every fixture in the base)
 };
 
 }  // namespace vfix::detail

@@ -64,10 +64,12 @@ Verifier::Verdict Verifier::check(CycleWorkspace& cycle, const Eigen::Ref<const 
   }
   q_next_ = q + cycle.dq;
   cycle.probe.probe(q_next_, res.after);
+  cycle.frames.express_after(res.after);
   // Hard fixtures: within the acceptance threshold of the form in use, or — for a fixture
   // that was violated beyond it — not worse than before.
   for (std::size_t f = 0; f < cycle.fixtures.size(); ++f) {
-    const double t = cycle.fixtures[f]->residual(res.after);
+    const double t =
+        cycle.fixtures[f]->residual(cycle.frames.next(static_cast<int>(f), res.after, FrameView::Slot::after));
     res.residuals[f] = t;
     if (cycle.fixtures[f]->options().role != FixtureRole::hard) continue;
     const double threshold = acceptance_threshold(cycle.blocks.fixture_allowance(static_cast<int>(f)), cycle.config);
@@ -92,7 +94,8 @@ bool Verifier::tighten(CycleWorkspace& cycle, int f, double by) noexcept {
   const int b0 = cycle.blocks.first_block(f), count = cycle.blocks.first_block(f + 1) - b0;
   if (count <= 0) return false;
   cycle.fixtures[static_cast<std::size_t>(f)]->linearize(
-      cycle.result.after, std::span<ConstraintBlock>(after_.data(), static_cast<std::size_t>(count)));
+      cycle.frames.next(f, cycle.result.after, FrameView::Slot::after),
+      std::span<ConstraintBlock>(after_.data(), static_cast<std::size_t>(count)));
   bool any = false;
   for (int pass = 0; pass < kTightenPasses && !any; ++pass)
     for (int i = 0; i < count; ++i)

@@ -4,6 +4,7 @@
 // band and invalid input. (Nonlinear mode calls NLopt, which allocates: not real-time.)
 #include <catch2/catch.hpp>
 
+#include <numbers>
 #include <random>
 
 #include "problem_testing.hpp"
@@ -118,5 +119,58 @@ TEST_CASE("the cycle does not allocate after setup (linear and exact mode)", "[p
         CHECK(status_count[static_cast<int>(CycleStatus::ok)] > cycles / 2);
       if (std::string(sc.name) == "panda") CHECK(corrections > 0);
     }
+  }
+}
+
+TEST_CASE("the cycle with fixtures on a moving frame does not allocate", "[problem][alloc][frames]") {
+  if (!vfix::test::allocation_counting_enabled()) {
+    WARN("allocation counting disabled in this build (sanitizers): skipped");
+    return;
+  }
+  const int cycles = vfix::test::count(12500);
+  const RobotModel retinal = retinal_robot();
+  VecX q0(6);
+  q0 << 0.3, -0.6, 0.0, 0.1, 0.1, 0.0;
+  const ToolState s = state_at(retinal, q0);
+  const Vec3 centre = s.tip + 0.004 * s.axis, turn_axis = s.axis.unitOrthogonal();
+  for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
+    CycleConfig cfg;
+    cfg.mode = mode;
+    std::vector<std::unique_ptr<Fixture>> fx;
+    fx.push_back(std::make_unique<PortRcmFixture>(s.tip - 0.01 * s.axis, 1e-5));
+    fx.push_back(std::make_unique<SphereFixture>(
+        SphereSettings{.center = centre, .radius = 0.012, .offset = 0.001, .epsilon = 1e-5}));
+    CycleSolver solver(retinal, std::move(fx), cfg, FrameSetup{.frames = 1, .fixture_frames = {0, kBaseFrame}});
+    std::mt19937_64 rng(vfix::test::seed() + 41);
+    std::normal_distribution<double> N(0.0, 1.0);
+    VecX q = q0;
+    FrameState f;
+    int ok = 0, recovering = 0;
+    std::size_t allocations = 0;
+    {
+      const vfix::test::AllocationScope scope;
+      for (int k = 0; k < cycles; ++k) {
+        // ±5° at 0.25 Hz about the sphere's centre, and a 0.2 mm re-registration every 2000 cycles
+        const double w = 2 * std::numbers::pi * 0.25, t = (k + 1) * 1e-3, a = 0.087;
+        const Mat3 r = Eigen::AngleAxisd(a * std::sin(w * t), turn_axis).toRotationMatrix();
+        f.pose.linear() = r;
+        f.pose.translation() = centre - r * centre + Vec3((k / 2000 % 2 == 1 ? 2e-4 : 0.0) * turn_axis);
+        f.angular = a * w * std::cos(w * t) * turn_axis;
+        f.linear = f.angular.cross(f.pose.translation() - centre);
+        OperatorInput in;
+        in.linear = 2e-5 * Vec3(N(rng), N(rng), N(rng));
+        in.frame = k % 3 == 0 ? 0 : kBaseFrame;
+        const CycleResult& res =
+            k % 301 == 5 ? solver.step(q, in) : solver.step(q, in, std::span<const FrameState>(&f, 1));
+        ok += res.status == CycleStatus::ok;
+        recovering += res.recovering;
+        q += res.dq;
+      }
+      allocations = scope.count();
+    }
+    INFO(mode_name(mode) << ": ok " << ok << ", recovering " << recovering);
+    CHECK(allocations == 0);
+    CHECK(ok > cycles / 2);
+    CHECK(recovering > 0);  // the re-registrations were recovered from
   }
 }

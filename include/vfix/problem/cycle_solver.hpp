@@ -14,11 +14,13 @@
 /// second_order_tolerance, residual before)) are described in docs/cycle.md.
 
 #include <memory>
+#include <span>
 #include <string_view>
 #include <vector>
 
 #include "vfix/fixtures/fixture.hpp"
 #include "vfix/kinematics/kinematics.hpp"
+#include "vfix/problem/frames.hpp"
 #include "vfix/solvers/qp_problem.hpp"
 #include "vfix/solvers/qp_result.hpp"
 
@@ -48,6 +50,11 @@ constexpr bool is_hold(CycleStatus s) noexcept { return s != CycleStatus::ok; }
 struct OperatorInput {
   Vec3 linear = Vec3::Zero();
   Vec3 angular = Vec3::Zero();
+  // ---- moving frames ----
+  /// kBaseFrame, or a moving frame (FrameSetup): linear and angular are then in that frame's
+  /// coordinates and the frame's own motion of the tip over the cycle is added, so that a zero
+  /// input holds the tip still relative to the frame.
+  int frame = kBaseFrame;
 };
 
 struct CycleConfig {
@@ -136,6 +143,11 @@ class CycleSolver {
   /// Setup: sizes every workspace, validates the configuration and the fixtures.
   /// @throws std::invalid_argument with a clear message on bad configuration.
   CycleSolver(const RobotModel& model, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig config);
+  /// The same with fixtures on moving frames (frames.hpp); FrameSetup::fixture_frames names
+  /// each fixture's frame, whose coordinates its geometry is given in.
+  /// @throws std::invalid_argument also on a bad FrameSetup.
+  CycleSolver(const RobotModel& model, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig config,
+              FrameSetup frames);
   ~CycleSolver();
   CycleSolver(CycleSolver&&) noexcept;
   CycleSolver& operator=(CycleSolver&&) noexcept;
@@ -145,6 +157,16 @@ class CycleSolver {
   /// allocation. Nonlinear mode calls NLopt, which allocates: not real-time.
   /// The result stays valid until the next call.
   const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& input) noexcept;
+  /// One cycle with the moving frames' states (one per FrameSetup::frames: the pose at t + dt
+  /// and the twist). Every fixture on a frame is linearized, verified and reported against
+  /// the frame at t + dt; "violated at q" is judged against the frame at t. The
+  /// two-argument step keeps the frames where the last cycle left them, at rest. A wrong count
+  /// or a non-finite or non-orthonormal pose: invalid_input. Allocation-free as step(q, input).
+  const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& input,
+                          std::span<const FrameState> frames) noexcept;
+  /// Frame i's pose at t + dt of the last cycle (identity before the first).
+  const Pose& frame_pose(int i) const noexcept;
+  int frame_count() const noexcept;
 
   /// The QP of the last cycle (linear and exact modes), e.g. to dump a failing cycle as JSON.
   const QpProblem& last_problem() const noexcept;

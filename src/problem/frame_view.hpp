@@ -1,0 +1,68 @@
+#pragma once
+// The tool as each fixture sees it: in the base, or in its moving frame at t (the state now)
+// and at t + dt (where the step must land). Sized at setup; private to the problem layer.
+#include <span>
+#include <vector>
+
+#include "vfix/fixtures/tool_state.hpp"
+#include "vfix/problem/cycle_solver.hpp"
+#include "vfix/problem/frames.hpp"
+
+namespace vfix::detail {
+
+class FrameView {
+ public:
+  /// Which tool state a fixture is asked about.
+  enum class Slot { before, after };
+
+  FrameView() = default;
+  /// @throws std::invalid_argument naming the field on a bad setup.
+  FrameView(const FrameSetup& setup, int fixtures, int dof);
+
+  int count() const noexcept { return static_cast<int>(next_.size()); }
+  /// Some fixture or the input is expressed in a frame this cycle.
+  bool active() const noexcept { return count() > 0; }
+
+  /// This cycle's frame states (size count(), finite, rotations orthonormal); false otherwise.
+  bool take(std::span<const FrameState> frames) noexcept;
+  /// The frames at rest where the last cycle left them (the two-argument CycleSolver::step).
+  std::span<const FrameState> held() noexcept;
+
+  /// After the tool at q is known: each frame's pose at t (last cycle's pose at t + dt, or
+  /// after a jump this one's moved back by its twist), and the tool in every frame at t and
+  /// at t + dt.
+  void sense(const ToolState& before, double dt) noexcept;
+  /// The tool after the step in every frame at t + dt.
+  void express_after(const ToolState& after) noexcept;
+
+  /// Fixture f's view of `base` in `slot`, against the frame at t + dt (base itself for a
+  /// fixture on the base).
+  const ToolState& next(int f, const ToolState& base, Slot slot) const noexcept;
+  /// Fixture f's view of the tool at q against the frame at t (tip, rotation and axis only).
+  const ToolState& now(int f, const ToolState& base) const noexcept;
+  /// The frame fixture f rides on, or kBaseFrame.
+  int frame_of(int f) const noexcept { return fixture_frames_.empty() ? kBaseFrame : fixture_frames_[std::size_t(f)]; }
+
+  /// The input in the base: in frame `in.frame`, the wanted motion (frame coordinates) turned
+  /// into the base plus the frame's own motion of the tip over the cycle.
+  OperatorInput in_base(const OperatorInput& in, const Vec3& tip) const noexcept;
+  /// Frame i's pose at t + dt and at t, this cycle.
+  const Pose& pose_next(int i) const noexcept { return next_[std::size_t(i)].pose; }
+  const Pose& pose_now(int i) const noexcept { return now_[std::size_t(i)]; }
+
+ private:
+  std::vector<int> fixture_frames_;
+  double jump_distance_ = 0.0, jump_angle_ = 0.0;
+  std::vector<FrameState> next_;  // this cycle's input
+  std::vector<Pose> now_;         // the frames at t
+  std::vector<Pose> last_next_;   // last cycle's pose at t + dt
+  std::vector<FrameState> held_;  // the frames at rest, for step(q, input)
+  bool have_last_ = false;
+  std::vector<ToolState> before_, after_, now_state_;  // per frame
+};
+
+/// `s` (base) in the coordinates of the frame with pose `frame`: tip Rᵀ(p − o), rotation,
+/// axis and the Jacobian's rows turned by Rᵀ (with_jacobian false: tip, rotation, axis only).
+void express_in(const Pose& frame, const ToolState& s, bool with_jacobian, ToolState& out) noexcept;
+
+}  // namespace vfix::detail
