@@ -33,6 +33,15 @@ control:
 driver:
   kind: loopback                # ideal: each command is the next state
   seed: 1
+# The eye, which the surgeon turns through the ports to see the periphery: ±5° (0.087 rad) at
+# 0.25 Hz* about the y axis through the eye centre C. The phase puts θ = 0 at t = 49.5 s, the
+# start of eye_turn (2π·0.25·49.5 + π/4 = 25π), so there the eye frame coincides with the
+# base and the fixtures' coordinates read as base coordinates; it is back at θ = 0 when
+# eye_turn ends 4 s later.
+frames:
+  - name: eye
+    motion: {kind: rotate, center: [0.015393, -0.698, -0.024713], axis: [0, 1, 0],
+             amplitude: 0.0872664626, frequency: 0.25, phase: 0.785398163}
 phases:
   # 1. Approach the sclerotomy: the tip is drawn to the port (dot VF, arrival tolerance 0.1 mm*)
   #    at 2 mm/s (≤ 3 mm/s in the notes) with the shaft kept along the port axis.
@@ -93,6 +102,19 @@ phases:
       tremor: {amplitude: 1.5e-4, frequency: 10.0, seed: 1}
   # 6. Withdraw back out through the port along the shaft's line with the port RCM kept,
   #    1 mm/s (≤ 1 mm/s*).
+  # The eye turns ±5° while the tip holds at the stand-off point: the port RCM, the eye sphere,
+  # the stand-off plane and the hold on the vein are in the eye's frame and follow it, and the
+  # still hand (input in the eye frame) keeps the tip still relative to the retina.
+  - name: eye_turn
+    duration: 4.0
+    fixtures:
+      - {type: dot, label: vein, frame: eye, point: [0.0133435, -0.698, -0.0363342], epsilon: 5.0e-6}
+      - {type: port_rcm, label: port, frame: eye, point: [0.0062, -0.698, -0.0170], epsilon: 2.5e-5}
+      - {type: sphere, label: eye, frame: eye, center: [0.015393, -0.698, -0.024713], radius: 0.012,
+         mode: inside, offset: 0.0001, epsilon: 1.0e-5}
+      - {type: plane, label: standoff, frame: eye, point: [0.0133435, -0.698, -0.0363342],
+         normal: [-0.173648178, 0, -0.984807753], side: below, epsilon: 1.0e-6}
+    input: {kind: hold, frame: eye}
   - name: withdraw
     duration: 22.0
     fixtures:

@@ -155,6 +155,30 @@ Matrix6X resampled_poses(const std::string& path, const NumericCsv& csv, double 
 
 }  // namespace
 
+void load_frame_poses_csv(const std::string& path, std::vector<double>& times, std::vector<Pose>& poses) {
+  static constexpr std::string_view kColumns[8] = {"t", "x", "y", "z", "qw", "qx", "qy", "qz"};
+  const NumericCsv csv =
+      read_numeric_csv(path, {std::begin(kColumns), std::end(kColumns)}, "t, x, y, z, qw, qx, qy, qz");
+  int c[8];
+  for (int k = 0; k < 8; ++k)
+    if ((c[k] = column(csv, kColumns[k])) < 0)
+      fail(path, at_line(csv.header_line) + ": the header has no column '" + std::string(kColumns[k]) + "'");
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
+    const auto& row = csv.rows[i];
+    auto at = [&](int k) { return row[static_cast<std::size_t>(c[k])]; };
+    if (!times.empty() && !(at(0) > times.back()))
+      fail(path, at_line(csv.lines[i]) + ", column 't': expected times strictly increasing");
+    const Eigen::Quaterniond q(at(4), at(5), at(6), at(7));
+    if (!(q.norm() > 0.5 && q.norm() < 2.0))
+      fail(path, at_line(csv.lines[i]) + ": expected a unit quaternion qw, qx, qy, qz");
+    Pose p = Pose::Identity();
+    p.linear() = q.normalized().toRotationMatrix();
+    p.translation() = Vec3(at(1), at(2), at(3));
+    times.push_back(at(0));
+    poses.push_back(p);
+  }
+}
+
 Matrix6X load_increments_csv(const std::string& path) {
   const NumericCsv csv =
       read_numeric_csv(path, {std::begin(kIncrementColumns), std::end(kIncrementColumns)}, "dx, dy, dz, rx, ry, rz");

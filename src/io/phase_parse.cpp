@@ -123,12 +123,13 @@ FixtureSpec parse_fixture(const Reader& r, const YAML::Node& node, const std::st
   f.type = t.type;
   if (t.facet_dim == 0 && m.has("facets"))
     r.fail(m.child("facets"), "not used by a " + std::string(t.name) + " fixture (its constraint is linear already)");
-  std::vector<std::string_view> allowed = {"type", "label",  "epsilon",      "form",
-                                           "role", "weight", "conservative", "recovery_step"};
+  std::vector<std::string_view> allowed = {"type",   "label",        "epsilon",       "form", "role",
+                                           "weight", "conservative", "recovery_step", "frame"};
   if (t.facet_dim != 0) allowed.push_back("facets");
   allowed.insert(allowed.end(), t.keys.begin(), t.keys.end());
   m.allow(allowed);
   if (m.has("label")) f.options.label = r.name(m.get("label"), m.child("label"));
+  if (m.has("frame")) f.frame = r.name(m.get("frame"), m.child("frame"));
   f.epsilon = parse_epsilon(r, m, t);
   t.parse(r, m, f);
   parse_options(r, m, t.facet_dim, f.options);
@@ -143,7 +144,7 @@ void parse_input(const Reader& r, const YAML::Node& node, const std::string& pat
                                         InputKind::file};
   in.kind = kinds[r.choice(m.require("kind", "hold | velocity | toward | circle | file"), m.child("kind"),
                            {"hold", "velocity", "toward", "circle", "file"})];
-  std::vector<std::string_view> allowed = {"kind", "tremor"};
+  std::vector<std::string_view> allowed = {"kind", "tremor", "frame"};
   switch (in.kind) {
     case InputKind::hold:
       break;
@@ -161,6 +162,7 @@ void parse_input(const Reader& r, const YAML::Node& node, const std::string& pat
       break;
   }
   m.allow(allowed);
+  if (m.has("frame")) phase.input_frame = r.name(m.get("frame"), m.child("frame"));
   parse_motion(r, m, dir, rate_hz, phase);
   if (m.has("tremor")) {
     TremorSettings t;

@@ -1,6 +1,8 @@
 // Per-phase bookkeeping of the scenario runner (phase_recorder.hpp).
 #include "phase_recorder.hpp"
 
+#include "frame_track.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -42,8 +44,14 @@ double detrended_rms(const std::vector<Vec3>& x) {
 }
 
 PhaseRecorder::PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, const OperatorInputGenerator& input,
-                             const ToolState& start, std::vector<int> columns)
-    : solver_(solver), input_(input), columns_(std::move(columns)), slack_(acceptance_threshold(0.0, solver.config())) {
+                             const ToolState& start, std::vector<int> columns, FrameTrack* frames,
+                             std::vector<int> fixture_frames)
+    : solver_(solver),
+      input_(input),
+      columns_(std::move(columns)),
+      slack_(acceptance_threshold(0.0, solver.config())),
+      frames_(frames),
+      fixture_frames_(std::move(fixture_frames)) {
   report_.name = phase.name;
   report_.cycles = phase.cycles;
   report_.has_tremor = input.has_tremor();
@@ -56,9 +64,9 @@ PhaseRecorder::PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, 
     f.label = spec.options.label;
     f.type = spec.type;
     f.hard = spec.options.role == FixtureRole::hard;
-    f.allowance = fixture_allowance(solver.fixture(i), start, solver.config());
+    f.allowance = fixture_allowance(solver.fixture(i), seen_by(std::size_t(i), start), solver.config());
     f.max_residual = -std::numeric_limits<double>::infinity();
-    f.initial_residual = solver.fixture(i).residual(start);
+    f.initial_residual = solver.fixture(i).residual(seen_by(std::size_t(i), start));
     f.violated_at_start = f.initial_residual > acceptance_threshold(f.allowance, solver.config());
     before_[static_cast<std::size_t>(i)] = f.initial_residual;
     report_.fixtures.push_back(std::move(f));
@@ -75,7 +83,7 @@ const std::string& PhaseRecorder::record(const CycleTelemetry& tel, const ToolSt
   std::fill(active.begin(), active.end(), std::uint8_t{0});
   bool violated = false;
   for (std::size_t i = 0; i < report_.fixtures.size(); ++i) {
-    const double r = solver_.fixture(static_cast<int>(i)).residual(after);
+    const double r = solver_.fixture(static_cast<int>(i)).residual(seen_by(i, after));
     FixtureReport& f = report_.fixtures[i];
     f.max_residual = std::max(f.max_residual, r);
     f.final_residual = r;
@@ -113,6 +121,11 @@ void PhaseRecorder::name_conflict(const CycleResult& result) {
       conflict_ += non_fixture_name(index);
   }
   ++report_.conflicts[conflict_];
+}
+
+const ToolState& PhaseRecorder::seen_by(std::size_t fixture, const ToolState& s) {
+  if (frames_ == nullptr || fixture >= fixture_frames_.size()) return s;
+  return frames_->after_in(fixture_frames_[fixture], s);
 }
 
 PhaseReport PhaseRecorder::finish() {

@@ -16,11 +16,16 @@
 
 namespace vfix::detail {
 
+class FrameTrack;
+
 class PhaseRecorder {
  public:
   /// @param columns per fixture of the phase, its residual column of the trajectory
+  /// @param frames the run's moving frames and `fixture_frames` each fixture's frame (none:
+  ///        every fixture in the base): residuals are taken against the frame at t + dt
   PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, const OperatorInputGenerator& input,
-                const ToolState& start, std::vector<int> columns);
+                const ToolState& start, std::vector<int> columns, FrameTrack* frames = nullptr,
+                std::vector<int> fixture_frames = {});
 
   /// After a cycle: `after` is the tool state at the row's joints. Fills the row's residual
   /// cells (`residuals`, `active`, sized to every label) and returns the conflict text.
@@ -31,6 +36,7 @@ class PhaseRecorder {
 
  private:
   void name_conflict(const CycleResult& result);
+  const ToolState& seen_by(std::size_t fixture, const ToolState& s);
 
   const CycleSolver& solver_;
   const OperatorInputGenerator& input_;
@@ -42,6 +48,8 @@ class PhaseRecorder {
   std::string conflict_;
   std::vector<int> sorted_;
   std::vector<Vec3> tip_track_, tremor_track_;
+  FrameTrack* frames_;
+  std::vector<int> fixture_frames_;
 };
 
 /// RMS of ‖x_k − trend_k‖ after removing the least-squares straight line of each axis (so

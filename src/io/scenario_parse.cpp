@@ -165,7 +165,7 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
     r.fail("",
            "expected a scenario (a map with vfix_scenario, robot, phases, …) at the top level, got " + describe(root));
   MapView top(r, root, "");
-  top.allow({"vfix_scenario", "robot", "control", "driver", "phases"});
+  top.allow({"vfix_scenario", "robot", "control", "driver", "frames", "phases"});
   Scenario s;
   s.file = file;
   s.directory = dir;
@@ -174,7 +174,9 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   if (top.has("control")) parse_control(r, top.get("control"), s.control);
   parse_robot(r, top.require("robot", "a map with urdf and tip"), dir, s.robot);
   if (top.has("driver")) parse_driver(r, top.get("driver"), s.driver);
+  if (top.has("frames")) parse_frames(r, top.get("frames"), dir, s);
   parse_phases(r, top.require("phases", "a non-empty list of phases"), dir, s);
+  check_frame_names(r, s);
   // Faults must fall inside the run, or they are a mistake.
   const double end = s.total_duration();
   for (std::size_t i = 0; i < s.driver.loopback.faults.size(); ++i) {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "frame_track.hpp"
 #include "phase_recorder.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
 #include "vfix/io/scenario_checks.hpp"
@@ -74,8 +75,9 @@ RunSetup::RunSetup(const Scenario& s, const RunOptions& options)
   solvers.reserve(s.phases.size());
   inputs.reserve(s.phases.size());
   for (const auto& phase : s.phases) {
-    solvers.push_back(
-        scenario_step(s, phase.key_path, [&] { return CycleSolver(model, make_fixtures(s, phase), config); }));
+    solvers.push_back(scenario_step(s, phase.key_path, [&] {
+      return CycleSolver(model, make_fixtures(s, phase), config, make_frame_setup(s, phase));
+    }));
     inputs.push_back(
         scenario_step(s, phase.key_path + ".input", [&] { return OperatorInputGenerator(phase.input, config.dt); }));
   }
@@ -95,6 +97,7 @@ RunSetup::RunSetup(const Scenario& s, const RunOptions& options)
   });
 
   for (int k = 0; k < model.dof(); ++k) layout.joint_names.push_back(model.joint(k).name);
+  for (const auto& f : s.frames) layout.frame_names.push_back(f.name);
   columns.resize(s.phases.size());
   auto& labels = layout.fixture_labels;
   for (std::size_t p = 0; p < s.phases.size(); ++p) {
@@ -120,6 +123,8 @@ class PhaseLoop {
         options_(options),
         t0_(t0),
         probe_(setup.model, setup.config),
+        frames_(s, setup.model.dof()),
+        frame_cells_(7 * s.frames.size()),
         residuals_(setup.layout.fixture_labels.size()),
         active_(setup.layout.fixture_labels.size()),
         q_row_(setup.q0),
@@ -134,9 +139,12 @@ class PhaseLoop {
     for (std::size_t p = 0; p < s_.phases.size(); ++p) {
       if (p > 0) ctl.set_cycle_solver(&setup_.solvers[p]);
       OperatorInputGenerator& input = setup_.inputs[p];
-      input.start(current);
-      detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p]);
-      for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k) cycle(s_.phases[p], input, recorder, current);
+      const int input_frame = frame_index(s_, s_.phases[p].input_frame);
+      input.start(frames_.now_in(input_frame, current));
+      detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p], &frames_,
+                                     make_frame_setup(s_, s_.phases[p]).fixture_frames);
+      for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k)
+        cycle(s_.phases[p], setup_.solvers[p], input_frame, input, recorder, current);
       phases.push_back(recorder.finish());
     }
     report_progress("done");
@@ -145,12 +153,14 @@ class PhaseLoop {
 
  private:
   /// One cycle from the tool state `current`, which becomes the state after it.
-  void cycle(const PhaseSpec& phase, OperatorInputGenerator& input, detail::PhaseRecorder& recorder,
-             ToolState& current) {
+  void cycle(const PhaseSpec& phase, CycleSolver& solver, int input_frame, OperatorInputGenerator& input,
+             detail::PhaseRecorder& recorder, ToolState& current) {
     Controller& ctl = *setup_.controller;
     if (options_.paced) setup_.clock->sleep_until(ctl.next_cycle_time());
     const double t = std::max(ctl.next_cycle_time(), setup_.clock->now());
-    const OperatorInput in = input.next(current);
+    if (!frames_.empty()) advance_frames(solver);
+    OperatorInput in = input.next(frames_.now_in(input_frame, current));
+    in.frame = input_frame;
     const CycleTelemetry& tel = ctl.cycle(in, t);
     // The joints after the cycle: the set-point written, else the measured position.
     if (tel.wrote)
@@ -182,8 +192,23 @@ class PhaseLoop {
     row.tremor = input.tremor_position();
     row.residuals = residuals_;
     row.residual_active = active_;
+    row.frames = frame_cells_;
     row.conflict = conflict;
     for (TrajectorySink* sink : options_.sinks) sink->row(row);
+  }
+
+  /// The frames at the time the coming step is reached (scenario time, continuous over the
+  /// phases): the tracker's poses to the cycle, the true ones to the CSV.
+  void advance_frames(CycleSolver& solver) {
+    frames_.advance(static_cast<double>(cycle_ + 1) * setup_.config.dt);
+    solver.set_frames(frames_.reported());
+    for (int i = 0; i < frames_.count(); ++i) {
+      const Pose& p = frames_.truth(i);
+      const Eigen::Quaterniond q(p.linear());
+      const double cells[7] = {
+          p.translation().x(), p.translation().y(), p.translation().z(), q.w(), q.x(), q.y(), q.z()};
+      std::copy(std::begin(cells), std::end(cells), frame_cells_.begin() + 7 * i);
+    }
   }
 
   void report_progress(std::string_view phase) {
@@ -195,6 +220,8 @@ class PhaseLoop {
   const RunOptions& options_;
   std::chrono::steady_clock::time_point t0_;
   ToolProbe probe_;
+  detail::FrameTrack frames_;
+  std::vector<double> frame_cells_;  // per frame x, y, z, qw, qx, qy, qz at t + dt
   std::vector<double> residuals_;
   std::vector<std::uint8_t> active_;
   VecX q_row_;

@@ -22,6 +22,10 @@ void parse_input(const Reader& r, const YAML::Node& node, const std::string& pat
 void assign_labels(const Reader& r, PhaseSpec& phase, const std::vector<bool>& given);
 /// A file named by `key` (as given in the scenario), resolved against `dir`; fails with both
 /// paths when it is not a regular file.
+/// `frames:` (before the phases).
+void parse_frames(const Reader& r, const YAML::Node& node, const std::string& dir, Scenario& s);
+/// Every `frame:` of the phases names a frame of `frames:`.
+void check_frame_names(const Reader& r, const Scenario& s);
 std::string existing_file(const Reader& r, const std::string& key, const std::string& given, const std::string& dir);
 
 }  // namespace vfix::detail

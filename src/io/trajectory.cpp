@@ -28,6 +28,7 @@ void for_each_number(const TrajectoryRow& r, Put&& put) {
   for (int j = 0; j < 3; ++j) put(r.tremor[j]);
   for (std::size_t c = 0; c < r.residuals.size(); ++c)
     put(r.residual_active[c] ? r.residuals[c] : std::numeric_limits<double>::quiet_NaN());
+  for (const double v : r.frames) put(v);
 }
 
 }  // namespace
@@ -38,6 +39,8 @@ std::vector<std::string> TrajectoryLayout::numeric_column_names() const {
   names.insert(names.end(), std::begin(kToolColumns), std::end(kToolColumns));
   names.insert(names.end(), std::begin(kInputColumns), std::end(kInputColumns));
   for (const auto& l : fixture_labels) names.push_back("res_" + l);
+  for (const auto& f : frame_names)
+    for (const char* c : {"_x", "_y", "_z", "_qw", "_qx", "_qy", "_qz"}) names.push_back("frame_" + f + c);
   return names;
 }
 
@@ -73,6 +76,7 @@ void CsvTrajectorySink::row(const TrajectoryRow& r) {
     else
       csv_.empty();
   }
+  for (const double v : r.frames) csv_.number(v);
   csv_.text(r.conflict);
   csv_.end_row();
 }

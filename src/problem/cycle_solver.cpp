@@ -243,8 +243,9 @@ CycleSolver::CycleSolver(CycleSolver&&) noexcept = default;
 CycleSolver& CycleSolver::operator=(CycleSolver&&) noexcept = default;
 
 const CycleResult& CycleSolver::step(const Eigen::Ref<const VecX>& q, const OperatorInput& input) noexcept {
-  return impl_->step(q, input, impl_->cycle.frames.held());
+  return impl_->step(q, input, impl_->cycle.frames.registry());
 }
+void CycleSolver::set_frames(std::span<const FrameState> frames) noexcept { impl_->cycle.frames.set_registry(frames); }
 const CycleResult& CycleSolver::step(const Eigen::Ref<const VecX>& q, const OperatorInput& input,
                                      std::span<const FrameState> frames) noexcept {
   return impl_->step(q, input, frames);

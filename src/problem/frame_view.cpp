@@ -22,6 +22,16 @@ void twist_between(const Pose& a, const Pose& b, double dt, FrameState& out) noe
   out.linear = (b.translation() - a.translation()) / dt;
 }
 
+void express_in(const Pose& frame, const ToolState& s, bool with_jacobian, ToolState& out) noexcept {
+  const Mat3 rt = frame.linear().transpose();
+  out.tip.noalias() = rt * (s.tip - frame.translation());
+  out.rotation.noalias() = rt * s.rotation;
+  out.axis.noalias() = rt * s.axis;
+  if (!with_jacobian) return;
+  out.jacobian.topRows<3>().noalias() = rt * s.jacobian.topRows<3>();
+  out.jacobian.bottomRows<3>().noalias() = rt * s.jacobian.bottomRows<3>();
+}
+
 namespace detail {
 
 namespace {
@@ -39,16 +49,6 @@ bool orthonormal(const Mat3& r) noexcept {
 }
 
 }  // namespace
-
-void express_in(const Pose& frame, const ToolState& s, bool with_jacobian, ToolState& out) noexcept {
-  const Mat3 rt = frame.linear().transpose();
-  out.tip.noalias() = rt * (s.tip - frame.translation());
-  out.rotation.noalias() = rt * s.rotation;
-  out.axis.noalias() = rt * s.axis;
-  if (!with_jacobian) return;
-  out.jacobian.topRows<3>().noalias() = rt * s.jacobian.topRows<3>();
-  out.jacobian.bottomRows<3>().noalias() = rt * s.jacobian.bottomRows<3>();
-}
 
 FrameView::FrameView(const FrameSetup& setup, int fixtures, int dof)
     : fixture_frames_(setup.fixture_frames), jump_distance_(setup.jump_distance), jump_angle_(setup.jump_angle) {
@@ -70,7 +70,7 @@ FrameView::FrameView(const FrameSetup& setup, int fixtures, int dof)
   next_.assign(n, FrameState{});
   now_.assign(n, Pose::Identity());
   last_next_.assign(n, Pose::Identity());
-  held_.assign(n, FrameState{});
+  registry_.assign(n, FrameState{});
   before_.assign(n, ToolState(dof));
   after_.assign(n, ToolState(dof));
   now_state_.assign(n, ToolState(dof));
@@ -86,9 +86,9 @@ bool FrameView::take(std::span<const FrameState> frames) noexcept {
   return true;
 }
 
-std::span<const FrameState> FrameView::held() noexcept {
-  for (std::size_t i = 0; i < held_.size(); ++i) held_[i].pose = have_last_ ? last_next_[i] : Pose::Identity();
-  return held_;
+void FrameView::set_registry(std::span<const FrameState> frames) noexcept {
+  if (frames.size() != registry_.size()) return;
+  for (std::size_t i = 0; i < frames.size(); ++i) registry_[i] = frames[i];
 }
 
 void FrameView::sense(const ToolState& before, double dt) noexcept {

@@ -25,8 +25,9 @@ class FrameView {
 
   /// This cycle's frame states (size count(), finite, rotations orthonormal); false otherwise.
   bool take(std::span<const FrameState> frames) noexcept;
-  /// The frames at rest where the last cycle left them (the two-argument CycleSolver::step).
-  std::span<const FrameState> held() noexcept;
+  /// The registry of the two-argument CycleSolver::step (CycleSolver::set_frames).
+  std::span<const FrameState> registry() const noexcept { return registry_; }
+  void set_registry(std::span<const FrameState> frames) noexcept;
 
   /// After the tool at q is known: each frame's pose at t (last cycle's pose at t + dt, or
   /// after a jump this one's moved back by its twist), and the tool in every frame at t and
@@ -53,16 +54,12 @@ class FrameView {
  private:
   std::vector<int> fixture_frames_;
   double jump_distance_ = 0.0, jump_angle_ = 0.0;
-  std::vector<FrameState> next_;  // this cycle's input
-  std::vector<Pose> now_;         // the frames at t
-  std::vector<Pose> last_next_;   // last cycle's pose at t + dt
-  std::vector<FrameState> held_;  // the frames at rest, for step(q, input)
+  std::vector<FrameState> next_;      // this cycle's input
+  std::vector<Pose> now_;             // the frames at t
+  std::vector<Pose> last_next_;       // last cycle's pose at t + dt
+  std::vector<FrameState> registry_;  // CycleSolver::set_frames
   bool have_last_ = false;
   std::vector<ToolState> before_, after_, now_state_;  // per frame
 };
-
-/// `s` (base) in the coordinates of the frame with pose `frame`: tip Rᵀ(p − o), rotation,
-/// axis and the Jacobian's rows turned by Rᵀ (with_jacobian false: tip, rotation, axis only).
-void express_in(const Pose& frame, const ToolState& s, bool with_jacobian, ToolState& out) noexcept;
 
 }  // namespace vfix::detail

@@ -160,8 +160,9 @@ TEST_CASE("the cycle with fixtures on a moving frame does not allocate", "[probl
         OperatorInput in;
         in.linear = 2e-5 * Vec3(N(rng), N(rng), N(rng));
         in.frame = k % 3 == 0 ? 0 : kBaseFrame;
-        const CycleResult& res =
-            k % 301 == 5 ? solver.step(q, in) : solver.step(q, in, std::span<const FrameState>(&f, 1));
+        const CycleResult& res = k % 301 == 5
+                                     ? (solver.set_frames(std::span<const FrameState>(&f, 1)), solver.step(q, in))
+                                     : solver.step(q, in, std::span<const FrameState>(&f, 1));
         ok += res.status == CycleStatus::ok;
         recovering += res.recovering;
         q += res.dq;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "vfix/control/controller.hpp"
+#include "vfix/control/frame_motion.hpp"
 #include "vfix/control/operator_input.hpp"
 #include "vfix/fixtures/fixture.hpp"
 #include "vfix/fixtures/plane.hpp"
@@ -61,6 +62,8 @@ struct FixtureSpec {
   double epsilon = 0.0;                  ///< tolerance ε [m, or rad for direction and spin]
   double angle_epsilon = 0.0;            ///< rcm_cone δ of the cone angle [rad]
   FixtureOptions options;                ///< label (always set: given or generated), form, role, …
+  // ---- moving frames ----
+  std::string frame;  ///< the frame (Scenario::frames) its geometry is given in; empty: the base
 };
 
 /// `robot:`.
@@ -102,6 +105,16 @@ struct PhaseSpec {
   std::vector<FixtureSpec> fixtures;
   InputSettings input;     ///< default: hold
   std::string input_path;  ///< kind file: the resolved CSV path
+  // ---- moving frames ----
+  std::string input_frame;  ///< input.frame: the input is in this frame's coordinates; empty: the base
+};
+
+/// One entry of `frames:`: a named frame and how it moves.
+struct FrameSpec {
+  std::string name;
+  std::string key_path;  ///< "frames[i]"
+  FrameMotionSettings motion;
+  TrackerSettings tracker;  ///< `tracker:`; latency 0 and no noise when absent
 };
 
 struct Scenario {
@@ -112,6 +125,7 @@ struct Scenario {
   ControlSpec control;
   DriverSpec driver;
   std::vector<PhaseSpec> phases;
+  std::vector<FrameSpec> frames;  ///< `frames:` (moving frames), file order
 
   double dt() const noexcept { return 1.0 / control.rate_hz; }
   std::int64_t total_cycles() const noexcept;
@@ -136,6 +150,10 @@ VecX initial_positions(const Scenario& scenario, const RobotModel& model);
 std::unique_ptr<Fixture> make_fixture(const Scenario& scenario, const FixtureSpec& spec);
 /// All fixtures of a phase, in file order.
 std::vector<std::unique_ptr<Fixture>> make_fixtures(const Scenario& scenario, const PhaseSpec& phase);
+/// The FrameSetup of a phase: every scenario frame, each fixture's frame by its `frame:`.
+FrameSetup make_frame_setup(const Scenario& scenario, const PhaseSpec& phase);
+/// Index of the frame called `name` in Scenario::frames; kBaseFrame for an empty name.
+int frame_index(const Scenario& scenario, const std::string& name);
 /// The CycleConfig of `control:` and `robot:` (dt, mode, weights, tool axis, tip offset).
 CycleConfig make_cycle_config(const Scenario& scenario);
 /// The ControllerSettings of `control:` (period, watchdogs, velocity scale).
@@ -153,5 +171,9 @@ Matrix6X load_increments_csv(const std::string& path);
 /// samples (rotations as the rotation vector of R_{k+1}·R_kᵀ), so the recording plays at its
 /// own speed at any rate. @param dt the control period [s]. @throws std::invalid_argument.
 Matrix6X load_input_csv(const std::string& path, double dt);
+/// The poses of a frame of kind file: columns t [s], x, y, z [m], qw, qx, qy, qz (a unit
+/// quaternion, normalized), any order, no others, times strictly increasing; appended to
+/// times and poses. @throws std::invalid_argument naming the line and column.
+void load_frame_poses_csv(const std::string& path, std::vector<double>& times, std::vector<Pose>& poses);
 
 }  // namespace vfix

@@ -19,9 +19,11 @@ namespace vfix {
 struct TrajectoryLayout {
   std::vector<std::string> joint_names;     ///< moving joints, chain order (URDF names)
   std::vector<std::string> fixture_labels;  ///< every phase's fixtures, order of first appearance
+  std::vector<std::string> frame_names;     ///< moving frames (scenario `frames:`), file order
 
   /// Every column in CSV order: cycle, t, phase, status, q_<joint>…, tip_x…z, axis_x…z,
-  /// solve_us, cycle_us, qp_iterations, in_dx…in_rz, tremor_x…z, res_<label>…, conflict.
+  /// solve_us, cycle_us, qp_iterations, in_dx…in_rz, tremor_x…z, res_<label>…,
+  /// frame_<name>_x, _y, _z, _qw, _qx, _qy, _qz…, conflict.
   std::vector<std::string> column_names() const;
   /// The numeric columns (all but phase, status and conflict), in the same order.
   std::vector<std::string> numeric_column_names() const;
@@ -46,6 +48,8 @@ struct TrajectoryRow {
   /// where `residual_active` is non-zero (the fixture belongs to this phase).
   std::span<const double> residuals;
   std::span<const std::uint8_t> residual_active;
+  /// Per TrajectoryLayout::frame_names: x, y, z [m], qw, qx, qy, qz of its pose at t + dt.
+  std::span<const double> frames;
   /// Labels of the conflicting fixtures joined by '+', scenario order; empty when none.
   std::string_view conflict;
 };

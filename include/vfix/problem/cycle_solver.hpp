@@ -159,11 +159,15 @@ class CycleSolver {
   const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& input) noexcept;
   /// One cycle with the moving frames' states (one per FrameSetup::frames: the pose at t + dt
   /// and the twist). Every fixture on a frame is linearized, verified and reported against
-  /// the frame at t + dt; "violated at q" is judged against the frame at t. The
-  /// two-argument step keeps the frames where the last cycle left them, at rest. A wrong count
-  /// or a non-finite or non-orthonormal pose: invalid_input. Allocation-free as step(q, input).
+  /// the frame at t + dt; "violated at q" is judged against the frame at t. A wrong count or
+  /// a non-finite or non-orthonormal pose: invalid_input. Allocation-free as step(q, input).
   const CycleResult& step(const Eigen::Ref<const VecX>& q, const OperatorInput& input,
                           std::span<const FrameState> frames) noexcept;
+  /// The frame registry the two-argument step uses (for a caller that cannot pass frames, as
+  /// the Controller): copied, kept until the next call; before the first, every frame is at
+  /// rest at the identity. A wrong count is ignored (the step then holds with invalid_input
+  /// only if the frames given to it are bad). Real-time.
+  void set_frames(std::span<const FrameState> frames) noexcept;
   /// Frame i's pose at t + dt of the last cycle (identity before the first).
   const Pose& frame_pose(int i) const noexcept;
   int frame_count() const noexcept;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "vfix/core/types.hpp"
+#include "vfix/fixtures/tool_state.hpp"
 
 namespace vfix {
 
@@ -43,5 +44,10 @@ Pose pose_before(const FrameState& frame, double dt) noexcept;
 /// The twist of a frame from its poses at two times dt apart (the rotation vector of
 /// R_b R_aᵀ over dt, the origin's displacement over dt), for motion sources that know poses only.
 void twist_between(const Pose& a, const Pose& b, double dt, FrameState& out) noexcept;
+
+/// `s` (base) in the coordinates of the frame with pose `frame`: tip Rᵀ(p − o), rotation,
+/// axis and the Jacobian's rows turned by Rᵀ (with_jacobian false: tip, rotation, axis
+/// only). `out` must have s's Jacobian size. Real-time.
+void express_in(const Pose& frame, const ToolState& s, bool with_jacobian, ToolState& out) noexcept;
 
 }  // namespace vfix
