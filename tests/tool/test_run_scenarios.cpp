@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <string>
@@ -194,10 +195,29 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
   std::map<std::string, double> worst_port, worst_sphere, worst_plane;
   std::vector<Vec3> hold_tip, hold_tremor;
   std::map<std::string, std::size_t> last_row;
+  double turn_worst_port = 0.0, turn_worst_vein = 0.0, turn_worst_other = -1.0, turn_largest = 0.0;
   for (std::size_t i = 0; i < csv.rows.size(); ++i) {
     const std::string phase = csv.cell(i, "phase");
     last_row[phase] = i;
     const Vec3 tip = csv.vec(i, "tip_"), axis = csv.vec(i, "axis_");
+    // The eye frame in closed form at the time the row's state is reached, t + dt: ±5° at
+    // 0.25 Hz about y through the eye centre; the CSV's frame columns must say the same.
+    const double theta = 0.0872664626 * std::sin(2 * std::numbers::pi * 0.25 * (csv.num(i, "t") + 1e-3) + 0.785398163);
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(theta, Vec3::UnitY()).toRotationMatrix();
+    const Eigen::Quaterniond q(csv.num(i, "frame_eye_qw"), csv.num(i, "frame_eye_qx"), csv.num(i, "frame_eye_qy"),
+                               csv.num(i, "frame_eye_qz"));
+    REQUIRE((q.toRotationMatrix() - turn).norm() <= 1e-9);
+    REQUIRE((csv.vec(i, "frame_eye_") - (eye - turn * eye)).norm() <= 1e-12);
+    if (phase == "eye_turn") {  // every fixture in the eye frame: measured against the turned eye
+      const auto in_base = [&](const Vec3& x) { return eye + turn * (x - eye); };
+      turn_largest = std::max(turn_largest, std::abs(theta));
+      turn_worst_port = std::max(turn_worst_port, (in_base(port) - tip).cross(axis).norm());
+      turn_worst_vein = std::max(turn_worst_vein, (tip - in_base(standoff)).norm());
+      turn_worst_other = std::max({turn_worst_other, (tip - eye).norm() - (0.0119 + 1e-5),
+                                   (turn * normal).dot(tip - in_base(standoff)) - 1e-6});
+      CHECK(csv.cell(i, "status") == "ok");
+      continue;
+    }
     if (with_port.count(phase)) {
       const double d = (port - tip).cross(axis).norm();  // port to the shaft line
       worst_port[phase] = std::max(worst_port[phase], d);
@@ -227,6 +247,11 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
     INFO(phase << ": beyond the stand-off by " << e * 1e6 << " µm");
     CHECK(e <= slack);
   }
+  // The eye turned ±5° and the port, the vein hold, the sphere and the stand-off followed it.
+  CHECK(turn_largest == Approx(0.0872664626).epsilon(1e-3));
+  CHECK(turn_worst_port <= 2.5e-5 + slack);
+  CHECK(turn_worst_vein <= 5e-6 * (1 + 1e-6) + slack);
+  CHECK(turn_worst_other <= slack);
   // The workflow reached its goals: the port, the stand-off point, and back out.
   CHECK((csv.vec(last_row["approach"], "tip_") - port).norm() < 1e-4);
   // The operator pushed toward the vein on the retina: the stand-off plane stopped the tip
@@ -246,7 +271,8 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
   // The summary says the same.
   std::vector<std::string> names;
   for (const auto& p : j.at("phases")) names.push_back(p.at("name"));
-  CHECK(names == std::vector<std::string>{"approach", "insert", "pivot", "approach_vein", "hold", "withdraw"});
+  CHECK(names ==
+        std::vector<std::string>{"approach", "insert", "pivot", "approach_vein", "hold", "eye_turn", "withdraw"});
   const auto& hold = j.at("phases").at(4);
   CHECK(hold.at("tremor").at("attenuation_db").get<double>() >= 20.0);
   CHECK(hold.at("tremor").at("input_rms").get<double>() == Approx(in_rms).epsilon(1e-6));
