@@ -101,9 +101,13 @@ struct RunResult {
 };
 
 /// Drives the tip round a circle (radius `r` m, period 4 s at 1 kHz) in the plane ⊥ shaft.
+/// moving_eye: every fixture on an eye frame turning ±5° at 0.25 Hz about the eye centre.
 RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig cfg, int cycles,
-              double r = 0.0015) {
-  CycleSolver solver(*task.model, std::move(fixtures), cfg);
+              double r = 0.0015, const Geometry* moving_eye = nullptr) {
+  FrameSetup frames;
+  if (moving_eye != nullptr) frames = FrameSetup{.frames = 1, .fixture_frames = std::vector<int>(fixtures.size(), 0)};
+  CycleSolver solver(*task.model, std::move(fixtures), cfg, frames);
+  FrameState eye;
   VecX q = task.q0;
   const Vec3 u = task.axis0.unitOrthogonal(), v = task.axis0.cross(u);
   std::vector<double> cycle_us, solve_us;
@@ -117,8 +121,15 @@ RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fixtures, 
     const Vec3 target = task.tip0 + r * (std::cos(phase) - 1.0) * u + r * std::sin(phase) * v;
     OperatorInput in;
     in.linear = target - tip;
+    if (moving_eye != nullptr) {  // the frame at t + dt, computed outside the timed step
+      const double w = 2 * M_PI * 0.25, t = (k + 1) * cfg.dt, a = 5.0 * M_PI / 180.0;
+      eye.pose.linear() = Eigen::AngleAxisd(a * std::sin(w * t), u).toRotationMatrix();
+      eye.pose.translation() = moving_eye->eye_center - eye.pose.linear() * moving_eye->eye_center;
+      eye.angular = a * w * std::cos(w * t) * u;
+      eye.linear = eye.angular.cross(eye.pose.translation() - moving_eye->eye_center);
+    }
     const auto t0 = Clock::now();
-    const CycleResult& res = solver.step(q, in);
+    const CycleResult& res = solver.step(q, in, std::span<const FrameState>(&eye, moving_eye != nullptr ? 1 : 0));
     const auto t1 = Clock::now();
     cycle_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     solve_us.push_back(res.solve_time_s * 1e6);
@@ -221,6 +232,11 @@ int main(int argc, char** argv) {
   print_row("exact (cutting planes)", ex, lin.cycle_us.median, "of linear");
   const RunResult nl = run(task, surgical_stack(geo, 12, FixtureForm::nonlinear), nonlinear, nl_cycles);
   print_row("nonlinear (NLopt SLSQP)", nl, lin.cycle_us.median, "of linear");
+  const RunResult lin_eye =
+      run(task, surgical_stack(geo, 12, FixtureForm::linear), linear, cycles, 0.0015, &geo);
+  print_row("linear, on a moving eye frame", lin_eye, lin.cycle_us.median, "of static");
+  const RunResult ex_eye = run(task, surgical_stack(geo, 12, FixtureForm::linear), exact, cycles, 0.0015, &geo);
+  print_row("exact, on a moving eye frame", ex_eye, ex.cycle_us.median, "of static");
   if (nl.cycle_us.median > 0 && ex.cycle_us.median > 0)
     std::printf("   exact is %.1fx faster than SLSQP; worst residual exact %.3g µm vs SLSQP %.3g µm\n",
                 nl.cycle_us.median / ex.cycle_us.median, ex.worst_residual * 1e6, nl.worst_residual * 1e6);
