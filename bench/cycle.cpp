@@ -232,8 +232,7 @@ int main(int argc, char** argv) {
   print_row("exact (cutting planes)", ex, lin.cycle_us.median, "of linear");
   const RunResult nl = run(task, surgical_stack(geo, 12, FixtureForm::nonlinear), nonlinear, nl_cycles);
   print_row("nonlinear (NLopt SLSQP)", nl, lin.cycle_us.median, "of linear");
-  const RunResult lin_eye =
-      run(task, surgical_stack(geo, 12, FixtureForm::linear), linear, cycles, 0.0015, &geo);
+  const RunResult lin_eye = run(task, surgical_stack(geo, 12, FixtureForm::linear), linear, cycles, 0.0015, &geo);
   print_row("linear, on a moving eye frame", lin_eye, lin.cycle_us.median, "of static");
   const RunResult ex_eye = run(task, surgical_stack(geo, 12, FixtureForm::linear), exact, cycles, 0.0015, &geo);
   print_row("exact, on a moving eye frame", ex_eye, ex.cycle_us.median, "of static");

@@ -2,10 +2,12 @@
 // byte-level fuzz) are either parsed or refused with a ScenarioError, never anything else.
 #include <catch2/catch.hpp>
 
+#include <numbers>
 #include <random>
 #include <string>
 
 #include "support/seed.hpp"
+#include "tool_runner.hpp"
 #include "vfix/io/scenario.hpp"
 
 namespace {
@@ -232,4 +234,61 @@ TEST_CASE("scenario: control.solver takes the C++ names and the first spellings 
                                                   "s.yaml", "/tmp");
     CHECK(s.control.solver == mode);
   }
+}
+
+TEST_CASE("scenario: frames: each kind lands in its fields; frame: names a defined frame") {
+  const auto poses = vfix::test::temp_dir() / "eye_poses.csv";
+  vfix::test::write_text(poses, "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,0.001,0,0,0,0,0,2\n");
+  const std::string head = "vfix_scenario: 1\nrobot: {urdf: " + urdf() + ", tip: tool_tip}\n";
+  const std::string frames =
+      "frames:\n"
+      "  - {name: eye, motion: {kind: rotate, center: [1, 2, 3], axis: [0, 2, 0], amplitude: 0.087, frequency: 0.25},\n"
+      "     tracker: {latency: 0.01, noise: 2.0e-6, seed: 3}}\n"
+      "  - {name: lung, motion: {kind: translate, direction: [0, 0, 1], amplitude: 0.002, frequency: 0.2, phase: 1}}\n"
+      "  - {name: table, motion: {kind: fixed, translation: [0.1, 0, 0], rpy: [0, 0, 0.5]}}\n"
+      "  - {name: rec, motion: {kind: file, path: " +
+      poses.string() + "}}\n";
+  const std::string phases =
+      "phases:\n  - name: a\n    duration: 1\n"
+      "    fixtures: [{type: dot, frame: eye, point: [0, 0, 0], epsilon: 1.0e-5}, {type: plane, point: [0, 0, 0],"
+      " normal: [0, 0, 1], epsilon: 1.0e-6}]\n"
+      "    input: {kind: hold, frame: lung}\n";
+  const vfix::Scenario s = vfix::parse_scenario(head + frames + phases, "s.yaml", "/tmp");
+  REQUIRE(s.frames.size() == 4);
+  CHECK(s.frames[0].motion.kind == vfix::FrameMotionKind::rotate);
+  CHECK(s.frames[0].motion.center == vfix::Vec3(1, 2, 3));
+  CHECK(s.frames[0].motion.axis == vfix::Vec3(0, 1, 0));
+  CHECK(s.frames[0].tracker.latency_s == 0.01);
+  CHECK(s.frames[0].tracker.seed == 3);
+  CHECK(s.frames[1].motion.phase == 1.0);
+  CHECK(s.frames[2].motion.rpy == vfix::Vec3(0, 0, 0.5));
+  REQUIRE(s.frames[3].motion.poses.size() == 2);
+  CHECK(s.frames[3].motion.poses[1].linear().isApprox(
+      Eigen::AngleAxisd(std::numbers::pi, vfix::Vec3::UnitZ()).toRotationMatrix()));  // qz = 2: normalized
+  CHECK(s.phases[0].fixtures[0].frame == "eye");
+  CHECK(s.phases[0].fixtures[1].frame.empty());
+  CHECK(s.phases[0].input_frame == "lung");
+  CHECK(vfix::make_frame_setup(s, s.phases[0]).fixture_frames == std::vector<int>{0, vfix::kBaseFrame});
+
+  auto refused = [&](const std::string& yaml) {
+    try {
+      vfix::parse_scenario(yaml, "s.yaml", "/tmp");
+    } catch (const vfix::ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(refused(head + frames +
+                "phases:\n  - {name: a, duration: 1, fixtures: [{type: dot, frame: iris, point: [0, 0, 0],"
+                " epsilon: 1.0e-5}]}\n") ==
+        "s.yaml: phases[0].fixtures[0].frame: expected a frame of frames: (eye, lung, table, rec), got 'iris'");
+  CHECK(refused(head + "phases:\n  - {name: a, duration: 1, input: {kind: hold, frame: eye}}\n") ==
+        "s.yaml: phases[0].input.frame: expected a frame of frames: (none defined), got 'eye'");
+  CHECK(refused(head +
+                "frames:\n  - {name: eye, motion: {kind: rotate, axis: [0, 0, 1], amplitude: 1, frequency: 1}}\n" +
+                phases)
+            .find("frames[0].motion.center") != std::string::npos);
+  CHECK(refused(head + "frames:\n  - {name: eye, motion: {kind: fixed}}\n  - {name: eye, motion: {kind: fixed}}\n" +
+                phases)
+            .find("duplicate frame name 'eye'") != std::string::npos);
 }
