@@ -238,7 +238,7 @@ TEST_CASE("scenario: control.solver takes the C++ names and the first spellings 
 
 TEST_CASE("scenario: frames: each kind lands in its fields; frame: names a defined frame") {
   const auto poses = vfix::test::temp_dir() / "eye_poses.csv";
-  vfix::test::write_text(poses, "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,0.001,0,0,0,0,0,2\n");
+  vfix::test::write_text(poses, "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,0.001,0,0,0,0,0,1.5\n");
   const std::string head = "vfix_scenario: 1\nrobot: {urdf: " + urdf() + ", tip: tool_tip}\n";
   const std::string frames =
       "frames:\n"
@@ -264,7 +264,7 @@ TEST_CASE("scenario: frames: each kind lands in its fields; frame: names a defin
   CHECK(s.frames[2].motion.rpy == vfix::Vec3(0, 0, 0.5));
   REQUIRE(s.frames[3].motion.poses.size() == 2);
   CHECK(s.frames[3].motion.poses[1].linear().isApprox(
-      Eigen::AngleAxisd(std::numbers::pi, vfix::Vec3::UnitZ()).toRotationMatrix()));  // qz = 2: normalized
+      Eigen::AngleAxisd(std::numbers::pi, vfix::Vec3::UnitZ()).toRotationMatrix()));  // qz = 1.5: normalized
   CHECK(s.phases[0].fixtures[0].frame == "eye");
   CHECK(s.phases[0].fixtures[1].frame.empty());
   CHECK(s.phases[0].input_frame == "lung");
