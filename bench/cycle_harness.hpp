@@ -98,10 +98,27 @@ struct RunResult {
 /// The operator's wanted tip displacement in cycle k, with the tip at `tip` [m].
 using InputLaw = std::function<Vec3(int k, const Vec3& tip)>;
 
-/// Drives the tip with `law`, `cycles` cycles.
+/// The pose and twist at time t of a frame turning ±5° at 0.25 Hz about the eye centre, about
+/// the axis u.
+inline FrameState turning_eye(const Geometry& g, const Vec3& u, double t) {
+  const double w = 2 * M_PI * 0.25, a = 5.0 * M_PI / 180.0;
+  FrameState eye;
+  eye.pose.linear() = Eigen::AngleAxisd(a * std::sin(w * t), u).toRotationMatrix();
+  eye.pose.translation() = g.eye_center - eye.pose.linear() * g.eye_center;
+  eye.angular = a * w * std::cos(w * t) * u;
+  eye.linear = eye.angular.cross(eye.pose.translation() - g.eye_center);
+  return eye;
+}
+
+/// Drives the tip with `law`, `cycles` cycles. moving_eye: every fixture on an eye frame
+/// turning ±5° at 0.25 Hz about the eye centre (turning_eye).
 inline RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig cfg, int cycles,
-                     const InputLaw& law) {
-  CycleSolver solver(*task.model, std::move(fixtures), cfg);
+                     const InputLaw& law, const Geometry* moving_eye = nullptr) {
+  FrameSetup frames;
+  if (moving_eye != nullptr) frames = FrameSetup{.frames = 1, .fixture_frames = std::vector<int>(fixtures.size(), 0)};
+  CycleSolver solver(*task.model, std::move(fixtures), cfg, frames);
+  const Vec3 eye_axis = task.axis0.unitOrthogonal();
+  FrameState eye;
   VecX q = task.q0;
   std::vector<double> cycle_us, solve_us;
   cycle_us.reserve(static_cast<std::size_t>(cycles));
@@ -112,8 +129,9 @@ inline RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fix
   for (int k = 0; k < cycles; ++k) {
     OperatorInput in;
     in.linear = law(k, tip);
+    if (moving_eye != nullptr) eye = turning_eye(*moving_eye, eye_axis, (k + 1) * cfg.dt);  // at t + dt, untimed
     const auto t0 = BenchClock::now();
-    const CycleResult& res = solver.step(q, in);
+    const CycleResult& res = solver.step(q, in, std::span<const FrameState>(&eye, moving_eye != nullptr ? 1 : 0));
     const auto t1 = BenchClock::now();
     cycle_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     solve_us.push_back(res.solve_time_s * 1e6);
@@ -137,14 +155,14 @@ inline RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fix
 
 /// Drives the tip round a circle (radius `r` m, period 4 s at 1 kHz) in the plane ⊥ shaft.
 inline RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fixtures, CycleConfig cfg, int cycles,
-                     double r = 0.0015) {
+                     double r = 0.0015, const Geometry* moving_eye = nullptr) {
   const Vec3 u = task.axis0.unitOrthogonal(), v = task.axis0.cross(u);
   const double dt = cfg.dt;
   auto circle = [&](int k, const Vec3& tip) {
     const double phase = 2 * M_PI * (k + 1) * dt / 4.0;
     return Vec3(task.tip0 + r * (std::cos(phase) - 1.0) * u + r * std::sin(phase) * v - tip);
   };
-  return run(task, std::move(fixtures), cfg, cycles, circle);
+  return run(task, std::move(fixtures), cfg, cycles, circle, moving_eye);
 }
 
 /// The retinal robot at the demo's start (RCM pitch j4 = −20°) and its pivoting task (which

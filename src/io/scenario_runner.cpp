@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "frame_track.hpp"
 #include "phase_recorder.hpp"
 #include "realtime_run.hpp"
 #include "tracking.hpp"
@@ -79,8 +80,9 @@ RunSetup::RunSetup(const Scenario& s, const RunOptions& options)
   solvers.reserve(s.phases.size());
   inputs.reserve(s.phases.size());
   for (const auto& phase : s.phases) {
-    solvers.push_back(
-        scenario_step(s, phase.key_path, [&] { return CycleSolver(model, make_fixtures(s, phase), config); }));
+    solvers.push_back(scenario_step(s, phase.key_path, [&] {
+      return CycleSolver(model, make_fixtures(s, phase), config, make_frame_setup(s, phase));
+    }));
     inputs.push_back(
         scenario_step(s, phase.key_path + ".input", [&] { return OperatorInputGenerator(phase.input, config.dt); }));
   }
@@ -100,6 +102,7 @@ RunSetup::RunSetup(const Scenario& s, const RunOptions& options)
   });
 
   for (int k = 0; k < model.dof(); ++k) layout.joint_names.push_back(model.joint(k).name);
+  for (const auto& f : s.frames) layout.frame_names.push_back(f.name);
   columns.resize(s.phases.size());
   auto& labels = layout.fixture_labels;
   for (std::size_t p = 0; p < s.phases.size(); ++p) {
@@ -126,6 +129,8 @@ class PhaseLoop {
         options_(options),
         t0_(t0),
         probe_(setup.model, setup.config),
+        frames_(s, setup.model.dof()),
+        frame_cells_(7 * s.frames.size()),
         residuals_(setup.layout.fixture_labels.size()),
         active_(setup.layout.fixture_labels.size()),
         q_row_(setup.q0),
@@ -141,10 +146,13 @@ class PhaseLoop {
     for (std::size_t p = 0; p < s_.phases.size(); ++p) {
       if (p > 0 && !realtime_) ctl.set_cycle_solver(&setup_.solvers[p]);  // else the control thread
       OperatorInputGenerator& input = setup_.inputs[p];
-      input.start(current);
-      detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p]);
+      const int input_frame = frame_index(s_, s_.phases[p].input_frame);
+      input.start(frames_.now_in(input_frame, current));
+      detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p], &frames_,
+                                     make_frame_setup(s_, s_.phases[p]).fixture_frames);
       detail::TrackingRecorder tracking(setup_.model, current);
-      for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k) cycle(s_.phases[p], input, recorder, tracking, current);
+      for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k)
+        cycle(s_.phases[p], setup_.solvers[p], input_frame, input, recorder, tracking, current);
       phases.push_back(recorder.finish());
       finish_tracking(tracking, phases.back());
     }
@@ -154,12 +162,15 @@ class PhaseLoop {
 
  private:
   /// One cycle from the tool state `current`, which becomes the state after it.
-  void cycle(const PhaseSpec& phase, OperatorInputGenerator& input, detail::PhaseRecorder& recorder,
-             detail::TrackingRecorder& tracking, ToolState& current) {
+  void cycle(const PhaseSpec& phase, CycleSolver& solver, int input_frame, OperatorInputGenerator& input,
+             detail::PhaseRecorder& recorder, detail::TrackingRecorder& tracking, ToolState& current) {
     Controller& ctl = *setup_.controller;
     if (options_.paced && !realtime_) setup_.clock->sleep_until(ctl.next_cycle_time());
     const double t = realtime_ ? 0.0 : std::max(ctl.next_cycle_time(), setup_.clock->now());
-    OperatorInput in = input.next(current);  // wall clock: keeps the tremor in step; `in` becomes the cycle's
+    if (!frames_.empty()) advance_frames(solver);
+    // wall clock: keeps the tremor in step; `in` becomes the cycle's
+    OperatorInput in = input.next(frames_.now_in(input_frame, current));
+    in.frame = input_frame;
     const CycleTelemetry& tel = realtime_ ? realtime_->next(in) : ctl.cycle(in, t);
     detail::update_row_joints(tel, q_row_);
     current = probe_.at(q_row_);
@@ -188,6 +199,7 @@ class PhaseLoop {
     row.tremor = input.tremor_position();
     row.residuals = residuals_;
     row.residual_active = active_;
+    row.frames = frame_cells_;
     row.conflict = conflict;
     row.achieved = achieved_;
     row.sigma_min = tel.result != nullptr ? tel.result->conditioning.sigma_min : std::numeric_limits<double>::quiet_NaN();
@@ -203,6 +215,20 @@ class PhaseLoop {
     if (options_.warning) options_.warning(warning);
   }
 
+  /// The frames at the time the coming step is reached (scenario time, continuous over the
+  /// phases): the tracker's poses to the cycle, the true ones to the CSV.
+  void advance_frames(CycleSolver& solver) {
+    frames_.advance(static_cast<double>(cycle_ + 1) * setup_.config.dt);
+    solver.set_frames(frames_.reported());
+    for (int i = 0; i < frames_.count(); ++i) {
+      const Pose& p = frames_.truth(i);
+      const Eigen::Quaterniond q(p.linear());
+      const double cells[7] = {
+          p.translation().x(), p.translation().y(), p.translation().z(), q.w(), q.x(), q.y(), q.z()};
+      std::copy(std::begin(cells), std::end(cells), frame_cells_.begin() + 7 * i);
+    }
+  }
+
   void report_progress(std::string_view phase) {
     if (options_.progress) options_.progress({cycle_, total_, phase, seconds_since(t0_)});
   }
@@ -212,6 +238,8 @@ class PhaseLoop {
   const RunOptions& options_;
   std::chrono::steady_clock::time_point t0_;
   ToolProbe probe_;
+  detail::FrameTrack frames_;
+  std::vector<double> frame_cells_;  // per frame x, y, z, qw, qx, qy, qz at t + dt
   std::vector<double> residuals_;
   std::vector<std::uint8_t> active_;
   VecX q_row_;
@@ -264,6 +292,9 @@ RunReport run_scenario(const Scenario& scenario, const RunOptions& options) {
   RunSetup setup(scenario, options);
   for (TrajectorySink* sink : options.sinks) sink->begin(setup.layout);
   std::optional<detail::RealtimeRun> realtime;
+  // The frames are advanced on this thread, between the control thread's cycles.
+  if (options.realtime && !scenario.frames.empty())
+    throw std::invalid_argument("run_scenario: a real-time run of a scenario with moving frames (frames:) is not supported yet");
   if (options.realtime)
     realtime.emplace(detail::RealtimeRunParts{scenario, setup.model, setup.config, setup.q0, *setup.controller,
                                               setup.wall_clock, setup.solvers, setup.inputs},

@@ -26,6 +26,10 @@ void assign_labels(const Reader& r, PhaseSpec& phase, const std::vector<bool>& g
 /// chain's moving joints when there is none of that name.
 int moving_joint(const Reader& r, const RobotModel& model, const std::string& path, const std::string& name);
 
+/// `frames:` (before the phases).
+void parse_frames(const Reader& r, const YAML::Node& node, const std::string& dir, Scenario& s);
+/// Every `frame:` of the phases names a frame of `frames:`.
+void check_frame_names(const Reader& r, const Scenario& s);
 std::string existing_file(const Reader& r, const std::string& key, const std::string& given, const std::string& dir);
 
 }  // namespace vfix::detail

@@ -31,6 +31,7 @@ void for_each_number(const TrajectoryRow& r, Put&& put) {
   put(r.sigma_min);
   for (std::size_t c = 0; c < r.residuals.size(); ++c)
     put(r.residual_active[c] ? r.residuals[c] : std::numeric_limits<double>::quiet_NaN());
+  for (const double v : r.frames) put(v);
 }
 
 }  // namespace
@@ -42,6 +43,8 @@ std::vector<std::string> TrajectoryLayout::numeric_column_names() const {
   names.insert(names.end(), std::begin(kInputColumns), std::end(kInputColumns));
   names.insert(names.end(), std::begin(kTrackingColumns), std::end(kTrackingColumns));
   for (const auto& l : fixture_labels) names.push_back("res_" + l);
+  for (const auto& f : frame_names)
+    for (const char* c : {"_x", "_y", "_z", "_qw", "_qx", "_qy", "_qz"}) names.push_back("frame_" + f + c);
   return names;
 }
 
@@ -79,6 +82,7 @@ void CsvTrajectorySink::row(const TrajectoryRow& r) {
     else
       csv_.empty();
   }
+  for (const double v : r.frames) csv_.number(v);
   csv_.text(r.conflict);
   csv_.end_row();
 }

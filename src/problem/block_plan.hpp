@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "frame_view.hpp"
 #include "vfix/fixtures/fixture.hpp"
 #include "vfix/problem/allowance.hpp"
 #include "vfix/problem/cycle_solver.hpp"
@@ -55,11 +56,16 @@ class CycleBlocks {
   /// @throws std::invalid_argument naming the fixture and the block on a bad block.
   CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, const ToolState& s, int dof);
 
-  /// Linearizes every fixture at `s` (but those left out); false when some block is not finite.
-  bool linearize(const ToolState& s) noexcept;
+  /// Linearizes every fixture at `s` (as its frame at t + dt sees it), but those left out;
+  /// false when some block is not finite.
+  bool linearize(const ToolState& s, const FrameView& frames) noexcept;
   /// Leaves the fixtures flagged in `out` (one flag per fixture, FixtureScreen) out of the
   /// cycles from now on: not linearized, and their blocks not in hard().
   void leave_out(std::span<const std::uint8_t> out) noexcept;
+  /// How much of fixture f's violation at q its frame's motion over the cycle explains [m or
+  /// rad]: the plan forgives it (with the slack) and brings a violated block back at its rate
+  /// relative to the frame. 0 for a fixture on the base.
+  void set_frame_motion(int f, double motion) noexcept { motion_[static_cast<std::size_t>(f)] = motion; }
 
   /// Plans every hard block (docs/cycle.md, "Forms and recovery"). A block outside its form
   /// by more than `slack` is recovering; hold_gauge: a facet block outside its polytope but
@@ -92,11 +98,13 @@ class CycleBlocks {
   void plan_round(const CycleConfig& config, int b, double slack, bool hold_gauge, PlanVerdict& verdict) noexcept;
   void plan_shell_inner(const CycleConfig& config, int b, double slack, PlanVerdict& verdict) noexcept;
   void plan_scalar(const CycleConfig& config, int b, double slack, PlanVerdict& verdict) noexcept;
+  double motion_of(int b) const noexcept { return motion_[static_cast<std::size_t>(fixture_of(b))]; }
 
   const std::vector<std::unique_ptr<Fixture>>* fixtures_;
   int dof_ = 0;
   std::vector<ConstraintBlock> blocks_;
   std::vector<int> first_block_;  // per fixture, size fixtures + 1
+  std::vector<double> motion_;    // per fixture, set_frame_motion
   std::vector<BlockPlan> plan_;
   std::vector<int> hard_;
   std::vector<int> live_;              // hard_ without the blocks left out

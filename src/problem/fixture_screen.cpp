@@ -48,6 +48,8 @@ void FixtureScreen::travel_to(const Vec3& tip) noexcept {
   has_tip_ = tip.allFinite();
 }
 
+void FixtureScreen::keep_in(int f) { std::erase(candidates_, f); }
+
 bool FixtureScreen::run(const ToolState& s, const RowGenerator& rows) noexcept {
   if (candidates_.empty()) return false;
   travel_to(s.tip);

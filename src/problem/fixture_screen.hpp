@@ -33,6 +33,9 @@ class FixtureScreen {
 
   /// Screens the fixtures at state `s`; true when the set left out changed since the last call.
   bool run(const ToolState& s, const RowGenerator& rows) noexcept;
+  /// Never leaves fixture f out (setup: a fixture on a moving frame, whose clearance can fall
+  /// faster than the tip travels).
+  void keep_in(int f);
   /// One flag per fixture: left out of this cycle.
   std::span<const std::uint8_t> left_out() const noexcept { return left_out_; }
 
