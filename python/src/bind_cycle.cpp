@@ -184,7 +184,8 @@ void bind_config(py::module_& m) {
           "posture_nominal", [](const CycleConfig& k) { return VecX(k.posture_nominal); },
           [](CycleConfig& k, py::handle v) { k.posture_nominal = v.cast<VecX>(); },
           "nominal posture [m or rad] (empty: the middle of the limits)")
-      .real("singular_threshold", &CycleConfig::singular_threshold, "sigma_min/sigma_max below which the step is damped")
+      .real("singular_threshold", &CycleConfig::singular_threshold,
+            "sigma_min/sigma_max below which the step is damped")
       .real("singular_damping", &CycleConfig::singular_damping, "relative lambda^2 at sigma_min = 0")
       .real("limit_zone", &CycleConfig::limit_zone, "velocity-damper zone before each limit, fraction of the range")
       .finish();

@@ -148,7 +148,9 @@ void bind_scenario(py::module_& m) {
           "initial_positions", [](const Scenario& s, const RobotModel& r) { return initial_positions(s, r); },
           py::arg("robot"), "robot.q0 as a vector (zeros elsewhere)")
       .def("fixtures", &phase_fixtures, py::arg("phase"), "the fixtures of a phase (index or name)")
-      .def("cycle_config", &make_cycle_config, "the CycleConfig of control: and robot:")
+      .def(
+          "cycle_config", [](const Scenario& s) { return make_cycle_config(s, load_robot(s)); },
+          "the CycleConfig of control: and robot: (joint weights and posture resolved on the robot)")
       .def("__repr__", [](const Scenario& s) { return "<vfix.Scenario " + s.file + ">"; });
   py::class_<ScenarioRun, std::shared_ptr<ScenarioRun>>(m, "ScenarioRun", "A finished vfix.run_scenario")
       .def_property_readonly("summary", &summary, "dict: the same as `vfix run --json`")

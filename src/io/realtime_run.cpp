@@ -178,6 +178,7 @@ struct RealtimeRun::Impl {
     tel.measured = sample.measured;
     tel.command = sample.command;
     result.conflicting.assign(sample.conflicting.begin(), sample.conflicting.begin() + sample.conflicting_count);
+    result.conditioning = sample.conditioning;
     tel.result = &result;
   }
 

@@ -33,14 +33,10 @@ json counters_json(const RunReport& r) {
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json tracking_json(const TrackingReport& t) {
-  return {{"asked_path", t.asked_path},
-          {"achieved_path", t.achieved_path},
-          {"ratio", finite_or_null(t.ratio())},
-          {"worst_angle", t.worst_angle},
-          {"cycles_at_limit", t.cycles_at_limit},
-          {"sigma_min", finite_or_null(t.sigma_min)},
-          {"singular_cycles", t.singular_cycles},
-          {"singular_at_start", t.singular_at_start}};
+  return {{"asked_path", t.asked_path},           {"achieved_path", t.achieved_path},
+          {"ratio", finite_or_null(t.ratio())},   {"worst_angle", t.worst_angle},
+          {"cycles_at_limit", t.cycles_at_limit}, {"sigma_min", finite_or_null(t.sigma_min)},
+          {"singular_cycles", t.singular_cycles}, {"singular_at_start", t.singular_at_start}};
 }
 
 json phase_json(const PhaseReport& phase) {

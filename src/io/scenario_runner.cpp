@@ -202,7 +202,8 @@ class PhaseLoop {
     row.frames = frame_cells_;
     row.conflict = conflict;
     row.achieved = achieved_;
-    row.sigma_min = tel.result != nullptr ? tel.result->conditioning.sigma_min : std::numeric_limits<double>::quiet_NaN();
+    row.sigma_min =
+        tel.result != nullptr ? tel.result->conditioning.sigma_min : std::numeric_limits<double>::quiet_NaN();
     for (TrajectorySink* sink : options_.sinks) sink->row(row);
   }
 
@@ -294,7 +295,8 @@ RunReport run_scenario(const Scenario& scenario, const RunOptions& options) {
   std::optional<detail::RealtimeRun> realtime;
   // The frames are advanced on this thread, between the control thread's cycles.
   if (options.realtime && !scenario.frames.empty())
-    throw std::invalid_argument("run_scenario: a real-time run of a scenario with moving frames (frames:) is not supported yet");
+    throw std::invalid_argument(
+        "run_scenario: a real-time run of a scenario with moving frames (frames:) is not supported yet");
   if (options.realtime)
     realtime.emplace(detail::RealtimeRunParts{scenario, setup.model, setup.config, setup.q0, *setup.controller,
                                               setup.wall_clock, setup.solvers, setup.inputs},

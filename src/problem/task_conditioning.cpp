@@ -16,7 +16,7 @@ constexpr double kUnreachable = 1e-9;
 }  // namespace
 
 TaskConditioning analyze_conditioning(const Eigen::Ref<const Matrix3X>& Jv, const JointMetric& metric,
-                                  const CycleConfig& config) noexcept {
+                                      const CycleConfig& config) noexcept {
   Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();
   for (int k = 0; k < static_cast<int>(Jv.cols()); ++k) {
     const Vec3 c = Jv.col(k) * metric.unit_speed(k);

@@ -7,10 +7,9 @@
 
 namespace vfix::detail {
 
-
 /// σ of the 3×3 J_v·S²·J_vᵀ (S = the metric's unit speeds) by a fixed-size symmetric
 /// eigensolver (no allocation), and λ² = ρ²·(1 − (σ_min/σ_t)²) below σ_t = threshold·σ_max.
 TaskConditioning analyze_conditioning(const Eigen::Ref<const Matrix3X>& Jv, const JointMetric& metric,
-                                  const CycleConfig& config) noexcept;
+                                      const CycleConfig& config) noexcept;
 
 }  // namespace vfix::detail

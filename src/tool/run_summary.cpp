@@ -43,8 +43,8 @@ std::string residuals_text(const PhaseReport& phase) {
 /// How much of the asked motion reached the tip; only for phases that asked for motion.
 void print_tracking(std::FILE* out, const TrackingReport& t) {
   if (!(t.asked_path > 0.0)) return;
-  std::fprintf(out, "%-16s %8s  tracking: asked %.4g mm, achieved along it %.4g mm (%.1f %%), worst angle %.3g°, ",
-               "", "", t.asked_path * 1e3, t.achieved_path * 1e3, 100.0 * t.ratio(),
+  std::fprintf(out, "%-16s %8s  tracking: asked %.4g mm, achieved along it %.4g mm (%.1f %%), worst angle %.3g°, ", "",
+               "", t.asked_path * 1e3, t.achieved_path * 1e3, 100.0 * t.ratio(),
                t.worst_angle * 180.0 / std::numbers::pi);
   std::fprintf(out, "cycles at a joint limit %lld, sigma_min %.3g mm/s\n", static_cast<long long>(t.cycles_at_limit),
                t.sigma_min * 1e3);

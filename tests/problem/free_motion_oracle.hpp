@@ -67,9 +67,9 @@ struct FreeMotion {
   double off_plane = 0.0;       ///< largest |Δtip_z| (no z asked) [m]
   double limit_distance = 1.0;  ///< smallest distance of a joint to a limit, fraction of its range
   VecX q_end;
-  int held = 0;      ///< cycles that did not send motion
-  int lost = 0;      ///< cycles reporting a lost direction
-  Vec3 weak_first;   ///< the weak direction of the first cycle
+  int held = 0;     ///< cycles that did not send motion
+  int lost = 0;     ///< cycles reporting a lost direction
+  Vec3 weak_first;  ///< the weak direction of the first cycle
 };
 
 inline FreeMotion run_free_motion(const RobotModel& m, const CycleConfig& c, VecX q, const Vec3& velocity,

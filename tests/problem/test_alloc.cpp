@@ -178,7 +178,7 @@ TEST_CASE("the cycle with fixtures on a moving frame does not allocate", "[probl
       }
       allocations = scope.count();
     }
-    INFO(mode_name(mode) << ": ok " << ok << ", recovering " << recovering);
+    INFO(to_string(mode).data() << ": ok " << ok << ", recovering " << recovering);
     CHECK(allocations == 0);
     CHECK(ok > cycles / 2);
     CHECK(recovering > 0);  // the re-registrations were recovered from

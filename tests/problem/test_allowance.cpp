@@ -37,7 +37,8 @@ TEST_CASE("the tool probe is FK at q: tip, unit axis, tip Jacobian, the cycle re
       VecX qp = q, qm = q;
       qp[k] += h;
       qm[k] -= h;
-      const Vec3 dtip = (probe.at(qp).tip - probe.at(qm).tip) / (2 * h);
+      const Vec3 tip_plus = probe.at(qp).tip;  // at() returns the probe's own state: copy it first
+      const Vec3 dtip = (tip_plus - probe.at(qm).tip) / (2 * h);
       REQUIRE((dtip - s.jacobian.col(k).head<3>()).norm() <= 1e-6 * (1.0 + dtip.norm()));
     }
     const CycleResult& r = solver.step(q, OperatorInput{});

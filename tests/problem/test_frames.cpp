@@ -116,7 +116,7 @@ TEST_CASE("a port RCM and the eye sphere on a turning eye hold against the frame
   const Motion shift{Motion::translate, Vec3::Zero(), e.side, 5e-4, 0.25};
   for (SolveMode mode : {SolveMode::exact, SolveMode::nonlinear}) {
     for (const Motion& m : {turn, shift}) {
-      INFO(mode_name(mode) << (m.kind == Motion::rotate ? ", rotating ±5°" : ", translating ±0.5 mm"));
+      INFO(to_string(mode) << (m.kind == Motion::rotate ? ", rotating ±5°" : ", translating ±0.5 mm"));
       const RunStats st = run_moving(e, m, mode, true, mode == SolveMode::exact ? 4000 : 1500);
       CHECK(st.holds == 0);
       CHECK(st.recovering == 0);  // steady motion is followed, not mistaken for a violation
@@ -195,7 +195,7 @@ TEST_CASE("a frame jump of 0.5 mm is recovered at the configured rate, never wor
   const EyeSetup e;
   constexpr double kRate = 2e-6;  // recovery_step [m per cycle]
   for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
-    INFO(mode_name(mode));
+    INFO(to_string(mode));
     CycleConfig cfg;
     cfg.mode = mode;
     cfg.orientation_weight = 1e-5;

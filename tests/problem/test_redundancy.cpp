@@ -105,9 +105,9 @@ TEST_CASE("free diagonal motion on the retinal robot: shaft joints still, tip on
     CHECK(f.lost == 0);
     check_free_motion(f, orientation_weight == 0.0);
     WARN("retinal, orientation weight " << orientation_weight << ": along " << f.along / f.asked << ", deviation "
-                                         << f.deviation / f.asked << ", off plane " << f.off_plane << " m, lift "
-                                         << f.q_end[2] - q0[2] << " m, insertion " << f.q_end[5] - q0[5]
-                                         << " m, closest limit " << f.limit_distance);
+                                        << f.deviation / f.asked << ", off plane " << f.off_plane << " m, lift "
+                                        << f.q_end[2] - q0[2] << " m, insertion " << f.q_end[5] - q0[5]
+                                        << " m, closest limit " << f.limit_distance);
   }
 }
 
@@ -187,8 +187,7 @@ TEST_CASE("joint weights shift the null-space motion between joints", "[problem]
   }
 }
 
-TEST_CASE("the limit damper slows a joint approaching its limit; leaving is at full speed",
-          "[problem][redundancy]") {
+TEST_CASE("the limit damper slows a joint approaching its limit, leaving is at full speed", "[problem][redundancy]") {
   const RobotModel robot = cartesian_tool(0.01, 0.5);  // x in [−0.5, 0.5], 10 µm per cycle
   CycleConfig cfg = with_joint_terms(CycleConfig{});
   CycleSolver solver(robot, {}, cfg);

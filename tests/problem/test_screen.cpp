@@ -93,12 +93,12 @@ TEST_CASE("leaving out the fixtures the tool cannot reach changes no result", "[
       in.linear = push;
       const CycleResult& ra = a.step(q, in);
       const CycleResult& rb = b.step(q, in);
-      INFO(mode_name(mode) << ", cycle " << k);
+      INFO(to_string(mode) << ", cycle " << k);
       require_same(ra, rb);
       if (ra.status == CycleStatus::ok && ra.dq.norm() > 0.0) ++moved;
       q += ra.dq;
     }
-    INFO(mode_name(mode) << ": moved " << moved << " cycles; linearizations " << screened.linearizations
+    INFO(to_string(mode) << ": moved " << moved << " cycles; linearizations " << screened.linearizations
                          << " screened, " << oracle.linearizations << " not");
     CHECK(moved > cycles / 2);
     CHECK(screened.linearizations < oracle.linearizations / 2);  // the far half, and some near ones, left out

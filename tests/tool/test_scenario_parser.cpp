@@ -236,7 +236,7 @@ TEST_CASE("scenario: control.solver takes the C++ names and the first spellings 
   }
 }
 
-TEST_CASE("scenario: frames: each kind lands in its fields; frame: names a defined frame") {
+TEST_CASE("scenario: frames: each kind lands in its fields, frame: names a defined frame") {
   const auto poses = vfix::test::temp_dir() / "eye_poses.csv";
   vfix::test::write_text(poses, "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,0.001,0,0,0,0,0,1.5\n");
   const std::string head = "vfix_scenario: 1\nrobot: {urdf: " + urdf() + ", tip: tool_tip}\n";

@@ -74,6 +74,7 @@ struct LoopSample {
   /// entries (at most FailureDump::kMaxConflicting).
   std::array<int, FailureDump::kMaxConflicting> conflicting{};
   int conflicting_count = 0;
+  TaskConditioning conditioning;  ///< CycleResult::conditioning of the cycle
 };
 
 /// A program's own steps of every cycle on the control thread, around the controller's cycle:

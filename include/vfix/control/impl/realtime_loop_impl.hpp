@@ -106,6 +106,7 @@ void BasicRealtimeLoop<Cycle>::record(const CycleTelemetry& tel, double target, 
   sample_.measured = tel.measured;
   sample_.command = tel.command;
   sample_.qp_iterations = tel.qp_iterations;
+  sample_.conditioning = tel.result != nullptr ? tel.result->conditioning : TaskConditioning{};
   const std::size_t conflicts = tel.result != nullptr ? tel.result->conflicting.size() : 0;
   sample_.conflicting_count = static_cast<int>(std::min(conflicts, sample_.conflicting.size()));
   std::copy_n(tel.result != nullptr ? tel.result->conflicting.data() : nullptr, sample_.conflicting_count,
