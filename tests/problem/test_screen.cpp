@@ -139,3 +139,40 @@ TEST_CASE("a plane's clearance bounds its row over every step that moves the tip
   }
   CHECK(inside > cases / 4);
 }
+
+TEST_CASE("a plane on a moving frame is never screened out as it closes in on a still tip", "[problem][screen]") {
+  // The plane starts 1.5 mm ahead of the tip, far beyond the screening margin, and its frame
+  // drives it toward the tip at 3 mm/s: the tip does not travel, so a clearance measured once
+  // would never be asked again. The plane must push the tip back from the cycle it arrives.
+  const RobotModel robot = retinal_robot();
+  VecX q0(6);
+  q0 << 0.3, -0.6, 0.0, 0.1, 0.1, 0.0;
+  const ToolState s0 = state_at(robot, q0);
+  const Vec3 n = s0.axis.unitOrthogonal();
+  const double eps = 1e-6, speed = 3e-3, dt = 1e-3;
+  const Vec3 point = s0.tip + 1.5e-3 * n;
+  for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
+    CycleConfig cfg;
+    cfg.mode = mode;
+    CycleSolver solver(robot, list(std::make_unique<PlaneFixture>(point, n, PlaneSide::below, eps)), cfg,
+                       FrameSetup{.frames = 1, .fixture_frames = {0}});
+    VecX q = q0;
+    double worst = -1.0, pushed = 0.0;
+    int holds = 0;
+    for (int k = 0; k < 1000; ++k) {
+      FrameState f;
+      f.pose.translation() = -speed * (k + 1) * dt * n;
+      f.linear = -speed * n;
+      const CycleResult& r = solver.step(q, OperatorInput{}, std::span<const FrameState>(&f, 1));
+      if (is_hold(r.status)) ++holds;
+      q += r.dq;
+      const ToolState s = state_at(robot, q);  // independent FK, the plane where the frame put it
+      worst = std::max(worst, n.dot(s.tip - f.pose * point) - eps);
+      pushed = (s.tip - s0.tip).dot(-n);
+    }
+    INFO(to_string(mode) << ": worst " << worst << " m, pushed " << pushed << " m, holds " << holds);
+    CHECK(holds == 0);
+    CHECK(worst <= 1e-9);
+    CHECK(pushed > 1.4e-3);  // 3 mm of frame travel, 1.5 mm of it through the tip's place
+  }
+}
