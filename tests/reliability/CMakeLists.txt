@@ -1,7 +1,8 @@
 # Reliability layer: the property runner executable and its engine, shared with the
 # Catch2 binary vfix_tests_reliability (created by the layer loop in ../CMakeLists.txt from
 # reliability/*.cpp). Included from ../CMakeLists.txt after that loop.
-add_library(vfix_property STATIC property/property.cpp property/hold_causes.cpp)
+add_library(vfix_property STATIC property/property.cpp property/checker.cpp property/case_generation.cpp
+  property/hold_causes.cpp)
 target_include_directories(vfix_property PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/property)
 target_link_libraries(vfix_property PUBLIC vfix PRIVATE vfix_warnings)
 
