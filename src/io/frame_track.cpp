@@ -33,7 +33,7 @@ FrameTrack::FrameTrack(const Scenario& s, int dof) {
   advance(0.0);
 }
 
-void FrameTrack::advance(double t_next) {
+void FrameTrack::advance(double t_next) noexcept {
   for (std::size_t i = 0; i < motions_.size(); ++i) {
     reported_now_[i] = reported_[i].pose;
     truth_[i] = motions_[i].at(t_next);
@@ -41,13 +41,13 @@ void FrameTrack::advance(double t_next) {
   }
 }
 
-const ToolState& FrameTrack::after_in(int i, const ToolState& s) {
+const ToolState& FrameTrack::after_in(int i, const ToolState& s) noexcept {
   if (i == kBaseFrame) return s;
   express_in(truth(i), s, true, buffer_[static_cast<std::size_t>(i)]);
   return buffer_[static_cast<std::size_t>(i)];
 }
 
-const ToolState& FrameTrack::now_in(int i, const ToolState& s) {
+const ToolState& FrameTrack::now_in(int i, const ToolState& s) noexcept {
   if (i == kBaseFrame) return s;
   express_in(reported_now_[static_cast<std::size_t>(i)], s, true, buffer_[static_cast<std::size_t>(i)]);
   return buffer_[static_cast<std::size_t>(i)];

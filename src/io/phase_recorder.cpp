@@ -64,6 +64,8 @@ PhaseRecorder::PhaseRecorder(const PhaseSpec& phase, const CycleSolver& solver, 
     f.label = spec.options.label;
     f.type = spec.type;
     f.hard = spec.options.role == FixtureRole::hard;
+    f.frame = spec.frame;
+    f.epsilon = spec.epsilon;
     f.allowance = fixture_allowance(solver.fixture(i), seen_by(std::size_t(i), start), solver.config());
     f.max_residual = -std::numeric_limits<double>::infinity();
     f.initial_residual = solver.fixture(i).residual(seen_by(std::size_t(i), start));
@@ -89,7 +91,10 @@ const std::string& PhaseRecorder::record(const CycleTelemetry& tel, const ToolSt
     f.final_residual = r;
     // A hard fixture is broken when it is violated beyond what its form allows and the
     // cycle let the violation grow (a violated fixture being brought back is recovering).
-    if (f.hard && r > acceptance_threshold(f.allowance, solver_.config()) && r > before_[i] + slack_) violated = true;
+    if (f.hard && r > acceptance_threshold(f.allowance, solver_.config()) && r > before_[i] + slack_) {
+      violated = true;
+      ++f.violations;
+    }
     before_[i] = r;
     const auto col = static_cast<std::size_t>(columns_[i]);
     residuals[col] = r;

@@ -1,11 +1,15 @@
 // The wall-clock run of a scenario (realtime_run.hpp): three threads.
 //   input thread    the scripted operator: OperatorInputGenerator::open_loop() of the cycles
 //                   k … k + 15, posted as an InputWindow at cycle k's turn (InputHandover);
-//   control thread  RealtimeLoop with ScenarioHook: the phase's cycle solver, the input of the
-//                   cycle (InputHandover::take), its closed-loop part from the tool state
-//                   (OperatorInputGenerator::steer), the controller's cycle;
+//   control thread  RealtimeLoop with ScenarioHook: the phase's cycle solver, the moving frames
+//                   at the time the step is reached (FrameTrack: the scripted motion through
+//                   the tracker, with its latency and seeded noise), the input of the cycle
+//                   (InputHandover::take), its closed-loop part from the tool state in the
+//                   input's frame (OperatorInputGenerator::steer), the controller's cycle;
 //   caller          takes the telemetry from the loop's ring in cycle order (next()).
 #include "realtime_run.hpp"
+
+#include "frame_track.hpp"
 
 #include <algorithm>
 #include <exception>
@@ -46,7 +50,9 @@ class PhaseCursor {
   std::int64_t end_;
 };
 
-/// The control thread's steps around each cycle (LoopHook; real-time).
+/// The control thread's steps around each cycle (LoopHook; real-time). The frames and the
+/// input are made here in the order of the simulated run's PhaseLoop, so both runs give the
+/// cycle the same numbers (the tracker's noise is drawn in the same sequence).
 class ScenarioHook final : public LoopHook {
  public:
   ScenarioHook(const RealtimeRunParts& parts, InputHandover& handover)
@@ -55,20 +61,28 @@ class ScenarioHook final : public LoopHook {
         cursor_(parts.scenario),
         inputs_(parts.inputs),
         probe_(parts.model, parts.config),
+        frames_(parts.scenario, parts.model.dof()),
         q_row_(parts.q0),
         current_(probe_.at(parts.q0)) {
-    inputs_.front().start(current_);
+    for (const auto& phase : parts.scenario.phases)
+      input_frames_.push_back(frame_index(parts.scenario, phase.input_frame));
+    inputs_.front().start(tool_in_input_frame());
   }
 
   void before_cycle(std::int64_t k, double target_s, const Mail<OperatorInput>&, OperatorInput& input,
                     double& input_time_s) noexcept override {
     if (cursor_.advance(k)) {  // as the simulated run between two phases
       parts_.controller.set_cycle_solver(&parts_.solvers[cursor_.phase()]);
-      inputs_[cursor_.phase()].start(current_);
+      inputs_[cursor_.phase()].start(tool_in_input_frame());
+    }
+    if (!frames_.empty()) {  // the frames when the step is reached, as the tracker reports them
+      frames_.advance(static_cast<double>(k + 1) * parts_.config.dt);
+      parts_.solvers[cursor_.phase()].set_frames(frames_.reported());
     }
     OperatorInput open;
     handover_.take(k, target_s, open, input_time_s);
-    input = inputs_[cursor_.phase()].steer(current_, open);
+    input = inputs_[cursor_.phase()].steer(tool_in_input_frame(), open);
+    input.frame = input_frames_[cursor_.phase()];
   }
 
   void after_cycle(const CycleTelemetry& tel) noexcept override {
@@ -77,11 +91,16 @@ class ScenarioHook final : public LoopHook {
   }
 
  private:
+  /// The tool as the phase's input sees it: in its frame as the cycle knows that frame now.
+  const ToolState& tool_in_input_frame() noexcept { return frames_.now_in(input_frames_[cursor_.phase()], current_); }
+
   RealtimeRunParts parts_;  // references into run_scenario()'s setup
   InputHandover& handover_;
   PhaseCursor cursor_;
   std::vector<OperatorInputGenerator> inputs_;  // the control thread's: steer() only
   ToolProbe probe_;
+  FrameTrack frames_;              // the control thread's: what the cycle is given
+  std::vector<int> input_frames_;  // per phase, the frame its input is in
   VecX q_row_;
   ToolState current_;  // the tool after the last cycle, as the simulated run's input sees it
 };

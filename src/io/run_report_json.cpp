@@ -39,12 +39,27 @@ json tracking_json(const TrackingReport& t) {
           {"singular_cycles", t.singular_cycles}, {"singular_at_start", t.singular_at_start}};
 }
 
+/// The moving frames and their trackers (the residuals are against the true pose).
+json frames_json(const std::vector<FrameReport>& frames) {
+  json out = json::array();
+  for (const FrameReport& f : frames)
+    out.push_back({{"name", f.name},
+                   {"tracked", f.tracked()},
+                   {"tracker",
+                    {{"latency", f.tracker.latency_s},
+                     {"noise", f.tracker.position_noise},
+                     {"angle_noise", f.tracker.angle_noise},
+                     {"seed", f.tracker.seed}}}});
+  return out;
+}
+
 json phase_json(const PhaseReport& phase) {
   json j;
   j["name"] = phase.name;
   j["cycles"] = phase.cycles;
-  for (const char* key : {"max_residual", "initial_residual", "final_residual"}) j[key] = json::object();
+  for (const char* key : {"max_residual", "initial_residual", "final_residual", "violations"}) j[key] = json::object();
   for (const auto& f : phase.fixtures) {
+    j["violations"][f.label] = f.violations;
     j["max_residual"][f.label] = f.max_residual;
     j["initial_residual"][f.label] = f.initial_residual;
     j["final_residual"][f.label] = f.final_residual;
@@ -83,6 +98,7 @@ std::string run_report_to_json(const RunReport& r, int indent) {
   j["cycle_us"] = timing_json(r.cycle_us);
   j["counters"] = counters_json(r);
   j["warnings"] = r.warnings;
+  j["frames"] = frames_json(r.frames);
   j["wall_s"] = r.wall_s;
   return j.dump(indent);
 }

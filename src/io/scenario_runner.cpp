@@ -150,7 +150,7 @@ class PhaseLoop {
       input.start(frames_.now_in(input_frame, current));
       detail::PhaseRecorder recorder(s_.phases[p], setup_.solvers[p], input, current, setup_.columns[p], &frames_,
                                      make_frame_setup(s_, s_.phases[p]).fixture_frames);
-      detail::TrackingRecorder tracking(setup_.model, current);
+      detail::TrackingRecorder tracking(setup_.model, frames_.after_in(input_frame, current));
       for (std::int64_t k = 0; k < s_.phases[p].cycles; ++k)
         cycle(s_.phases[p], setup_.solvers[p], input_frame, input, recorder, tracking, current);
       phases.push_back(recorder.finish());
@@ -175,7 +175,7 @@ class PhaseLoop {
     detail::update_row_joints(tel, q_row_);
     current = probe_.at(q_row_);
     const std::string& conflict = recorder.record(tel, current, residuals_, active_);
-    achieved_ = tracking.record(in, tel, q_row_, current);
+    achieved_ = tracking.record(in, tel, q_row_, frames_.after_in(input_frame, current));  // in the input's frame
     if (cycle_ % options_.every == 0 && !options_.sinks.empty()) write_row(phase, tel, in, input, current, conflict);
     ++cycle_;
     if (cycle_ % progress_step_ == 0) report_progress(phase.name);
@@ -217,10 +217,11 @@ class PhaseLoop {
   }
 
   /// The frames at the time the coming step is reached (scenario time, continuous over the
-  /// phases): the tracker's poses to the cycle, the true ones to the CSV.
+  /// phases): the tracker's poses to the cycle (a real-time run's control thread makes them
+  /// itself, in the same order), the true ones to the CSV and the residuals.
   void advance_frames(CycleSolver& solver) {
     frames_.advance(static_cast<double>(cycle_ + 1) * setup_.config.dt);
-    solver.set_frames(frames_.reported());
+    if (!realtime_) solver.set_frames(frames_.reported());  // else the control thread's own track
     for (int i = 0; i < frames_.count(); ++i) {
       const Pose& p = frames_.truth(i);
       const Eigen::Quaterniond q(p.linear());
@@ -244,7 +245,7 @@ class PhaseLoop {
   std::vector<double> residuals_;
   std::vector<std::uint8_t> active_;
   VecX q_row_;
-  Vec3 achieved_ = Vec3::Zero();  // the tip's displacement in the last cycle
+  Vec3 achieved_ = Vec3::Zero();  // the tip's displacement in the last cycle, in the input's frame
   std::int64_t cycle_ = 0;
   std::int64_t total_;
   std::int64_t progress_step_;
@@ -277,6 +278,7 @@ void summarize(const Scenario& s, const RunSetup& setup, RunReport& report) {
   report.stalled_commands = setup.driver->stalled_commands();
   report.columns = setup.layout.column_names();
   report.warnings = setup.warnings;
+  for (const auto& f : s.frames) report.frames.push_back({f.name, f.tracker});
   const auto dumps = ctl.failure_dumps();
   report.failures.assign(dumps.begin(), dumps.end());
 }
@@ -293,10 +295,6 @@ RunReport run_scenario(const Scenario& scenario, const RunOptions& options) {
   RunSetup setup(scenario, options);
   for (TrajectorySink* sink : options.sinks) sink->begin(setup.layout);
   std::optional<detail::RealtimeRun> realtime;
-  // The frames are advanced on this thread, between the control thread's cycles.
-  if (options.realtime && !scenario.frames.empty())
-    throw std::invalid_argument(
-        "run_scenario: a real-time run of a scenario with moving frames (frames:) is not supported yet");
   if (options.realtime)
     realtime.emplace(detail::RealtimeRunParts{scenario, setup.model, setup.config, setup.q0, *setup.controller,
                                               setup.wall_clock, setup.solvers, setup.inputs},

@@ -12,10 +12,13 @@ namespace vfix::detail {
 
 class TrackingRecorder {
  public:
-  /// @param start the tool before the phase's first cycle
+  /// @param start the tool before the phase's first cycle, in the coordinates of the input's
+  ///        frame (the base, or a moving frame's true pose then)
   TrackingRecorder(const RobotModel& model, const ToolState& start);
-  /// After a cycle: `in` the operator's wanted increment, `q` and `after` the joints and the
-  /// tool after it. Returns the tip's displacement this cycle [m].
+  /// After a cycle: `in` the operator's wanted increment (in its frame), `q` the joints after
+  /// it and `after` the tool then, in the input's frame at that time, so that an input in a
+  /// moving frame is compared with the motion relative to the frame. Returns the tip's
+  /// displacement this cycle in that frame [m].
   Vec3 record(const OperatorInput& in, const CycleTelemetry& tel, const Eigen::Ref<const VecX>& q,
               const ToolState& after);
   TrackingReport finish() const { return report_; }

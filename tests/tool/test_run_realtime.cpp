@@ -1,9 +1,10 @@
 // `vfix run --realtime` / RunOptions::realtime: the controller on the wall-clock loop thread, the
 // operator on an input thread, the telemetry through the ring. The run takes its real duration,
 // the JSON gains the loop's timing, and without an input missed or a watchdog fired (a late cycle
-// does not matter) the trajectory is the simulated-clock run's byte for byte (every CSV column but the measured times), for open-
-// and closed-loop inputs, tremor and phase switches alike. A stalled operator: the cycles miss
-// their inputs, the watchdog holds, and the run resumes when the operator catches up.
+// does not matter) the trajectory is the simulated-clock run's byte for byte (every CSV column
+// but the measured times), for open- and closed-loop inputs, tremor, phase switches and moving
+// frames seen through a tracker alike. A stalled operator: the cycles miss their inputs, the
+// watchdog holds, and the run resumes when the operator catches up.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -56,6 +57,35 @@ std::string closed_loop_scenario() {
       "    input: {kind: velocity, linear: [0, 0, -0.002]}\n");
 }
 
+/// 0.5 s of the tool through a port on an eye turning ±5° at 0.25 Hz, reported by a tracker
+/// with latency and seeded noise: the port RCM and the eye sphere on the eye frame, an input in
+/// that frame (open loop, then steered toward a target in the eye), the frame poses made for
+/// each cycle on the control thread.
+std::string frames_scenario() {
+  const auto path = temp_dir() / "realtime_frames.yaml";
+  const std::string centre = "[0.0115865, -0.699, -0.014291]";
+  const std::string eye_fixtures =
+      "    fixtures:\n"
+      "      - {type: port_rcm, label: port, frame: eye, point: [0.002394, -0.699, -0.0065775], epsilon: 2.0e-6}\n"
+      "      - {type: sphere, label: eye, frame: eye, center: " +
+      centre + ", radius: 0.012, offset: 0.001, epsilon: 1.0e-5}\n";
+  write_text(path, "vfix_scenario: 1\nrobot:\n  urdf: " + std::string(VFIX_SOURCE_DIR) +
+                       "/data/urdf/retinal_robot.urdf\n  tip: tool_tip\n  q0: {j4: -0.3490658503988659}\n"
+                       "control:\n  rate_hz: 1000\n  solver: exact\n"
+                       "  input_weights: {position: 1.0, orientation: 1.0e-5}\n"
+                       "frames:\n  - name: eye\n    motion: {kind: rotate, center: " +
+                       centre +
+                       ", axis: [0, 1, 0], amplitude: 0.0872664626, frequency: 0.25}\n"
+                       "    tracker: {latency: 0.002, noise: 1.0e-7, angle_noise: 1.0e-5, seed: 4}\n"
+                       "phases:\n  - name: turn\n    duration: 0.3\n" +
+                       eye_fixtures +
+                       "    input: {kind: velocity, linear: [0, 0, -0.0003], frame: eye}\n"
+                       "  - name: steer\n    duration: 0.2\n" +
+                       eye_fixtures +
+                       "    input: {kind: toward, target: [0.0052, -0.699, -0.0142], speed: 0.0005, frame: eye}\n");
+  return path.string();
+}
+
 std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& p) {
   std::vector<std::vector<std::string>> rows;
   std::string line;
@@ -89,7 +119,7 @@ std::size_t differing_cells(const std::vector<std::vector<std::string>>& a,
 }  // namespace
 
 TEST_CASE("vfix run --realtime: real duration, timing in the JSON, the simulated run's trajectory") {
-  for (const std::string& s : {open_loop_scenario(), closed_loop_scenario()}) {
+  for (const std::string& s : {open_loop_scenario(), closed_loop_scenario(), frames_scenario()}) {
     INFO(s);
     const auto sim_csv = temp_dir() / "sim.csv", wall_csv = temp_dir() / "wall.csv";
     const auto sim = run_tool({"run", s, "--out", sim_csv.string(), "--json"});

@@ -71,7 +71,8 @@ struct RunOptions {
   // ---- wall-clock run ----
   /// Run the controller on a RealtimeLoop (realtime_loop.hpp) paced by the wall clock, the
   /// operator's inputs coming from an input thread (InputHandover, input_handover.hpp: cycle k
-  /// uses the input made for cycle k; the closed-loop kinds steer on the control thread) and
+  /// uses the input made for cycle k; the closed-loop kinds steer on the control thread; the
+  /// moving frames, tracker included, are made for each cycle on the control thread too) and
   /// the telemetry through the loop's ring to the calling thread, which records the phases and
   /// feeds the sinks. Unless an input was missed or a watchdog fired, the trajectory is the
   /// simulated-clock run's (on the ideal loopback driver). `clock` and `paced` are then not used. Fills RunReport::realtime.
@@ -94,6 +95,12 @@ struct FixtureReport {
   double final_residual = 0.0;    ///< after its last cycle
   /// Violated beyond its allowance (plus the verification slack) when the phase began.
   bool violated_at_start = false;
+  // ---- the summary's account of a violation ----
+  /// Cycles in which it (hard) went past its allowance and got worse than before: its share
+  /// of PhaseReport::hard_violations.
+  std::int64_t violations = 0;
+  std::string frame;     ///< the moving frame its geometry is in (FixtureSpec::frame); empty: the base
+  double epsilon = 0.0;  ///< its tolerance ε (FixtureSpec::epsilon) [m or rad]
 };
 
 /// How much of the operator's motion reached the tip over one phase (tracking.hpp).
@@ -135,6 +142,17 @@ struct PhaseReport {
   TrackingReport tracking;
 };
 
+/// A moving frame of the run and how the cycle learnt its pose: through a tracker with latency
+/// and noise, so that the residuals (against the true pose) show what the tracker costs.
+struct FrameReport {
+  std::string name;
+  TrackerSettings tracker;  ///< latency 0 and no noise: the cycle had the true pose
+  /// The cycle was given a late or noisy pose.
+  bool tracked() const noexcept {
+    return tracker.latency_s > 0.0 || tracker.position_noise > 0.0 || tracker.angle_noise > 0.0;
+  }
+};
+
 struct RunReport {
   std::string scenario;     ///< Scenario::file
   bool completed = false;   ///< every cycle ran
@@ -161,6 +179,9 @@ struct RunReport {
   std::optional<RealtimeStats> realtime;  ///< the loop's period, wake-up latency, deadline misses
   std::int64_t input_misses = 0;          ///< cycles whose input was not in the newest window (Δx^d = 0)
   std::string scheduling;                 ///< what the control thread got of priority and lock_memory
+
+  // ---- moving frames ----
+  std::vector<FrameReport> frames;  ///< Scenario::frames, file order
 
   /// The run completed, no hard fixture was violated, and the solver solved and verified
   /// every cycle. Holds that answer the scenario (an infeasible set of fixtures, a watchdog,
