@@ -44,11 +44,12 @@ py::dict counters(const ControllerCounters& c) {
 }
 
 /// `cycles` cycles with the same operator input, stamped fresh, without the GIL.
-py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, const py::handle& angular) {
+py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, const py::handle& angular,
+             const py::handle& frame) {
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));
   const ControllerClaim claim(self);
   Controller& c = self.get();
-  const OperatorInput input = operator_input(linear, angular);
+  const OperatorInput input = operator_input(linear, angular, frame);
   const int n = static_cast<int>(c.limits().lower.size());
   const auto nf = static_cast<Eigen::Index>(self.labels()->names.size());
   const Eigen::Index count = static_cast<Eigen::Index>(cycles);
@@ -144,17 +145,19 @@ void bind_controller_class(py::module_& m) {
            })
       .def(
           "cycle",
-          [](PyController& c, const py::handle& linear, const py::handle& angular, const py::object& input_time) {
+          [](PyController& c, const py::handle& linear, const py::handle& angular, const py::object& input_time,
+             const py::handle& frame) {
             const ControllerClaim claim(c);
             const double t = input_time.is_none() ? std::max(c.get().next_cycle_time(), c.clock().now())
                                                   : to_double(input_time, "input_time");
-            return snapshot(c.get().cycle(operator_input(linear, angular), t), c.labels());
+            return snapshot(c.get().cycle(operator_input(linear, angular, frame), t), c.labels());
           },
           py::kw_only(), py::arg("linear") = py::none(), py::arg("angular") = py::none(),
-          py::arg("input_time") = py::none(),
-          "One cycle with the operator's wanted motion; input_time [s] stamps the input (default: now, fresh)")
+          py::arg("input_time") = py::none(), py::arg("frame") = py::none(),
+          "One cycle with the operator's wanted motion (in moving frame `frame`, an index; None: the base; the "
+          "frames are the cycle solver's set_frames); input_time [s] stamps the input (default: now, fresh)")
       .def("run", &run, py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(),
-           py::arg("angular") = py::none(),
+           py::arg("angular") = py::none(), py::arg("frame") = py::none(),
            "`cycles` cycles with the same input, without the GIL: dict of per-cycle arrays")
       .def_property_readonly("counters", [](PyController& c) { return counters(c.get().counters()); })
       .def_property_readonly("telemetry", [](PyController& c) { return snapshot(c.get().telemetry(), c.labels()); })

@@ -1,5 +1,6 @@
 // vfix.CycleConfig, vfix.CycleSolver, vfix.CycleResult, vfix.ToolState: one control cycle of
 // Eq. (1) (include/vfix/problem/cycle_solver.hpp).
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <string>
@@ -7,6 +8,7 @@
 #include "bindings.hpp"
 #include "cycle_solver_py.hpp"
 #include "fixture_clone.hpp"
+#include "frames_py.hpp"
 #include "settings_class.hpp"
 #include "vfix/problem/allowance.hpp"
 #include "vfix/problem/tool_probe.hpp"
@@ -40,11 +42,14 @@ std::shared_ptr<const FixtureLabels> labels_of(const CycleSolver& s) {
 }
 
 /// The cycle at q: without a copy when q is a contiguous float64 vector of the right size.
-PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& linear, const py::handle& angular) {
+/// `frames` None: the frames set last (set_frames), as the Controller's cycle.
+PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& linear, const py::handle& angular,
+                   const py::handle& frame, const py::handle& frames) {
   const UseFlag::Claim claim(self.in_use, "CycleSolver");
   CycleSolver& s = self.solver();
   const int n = s.model().dof();
-  const OperatorInput input = operator_input(linear, angular);
+  const OperatorInput input = operator_input(linear, angular, frame);
+  if (!frames.is_none()) frame_states(frames, s.frame_count(), self.frame_buffer);
   VecX copy;
   const double* data = nullptr;
   if (py::isinstance<py::array_t<double>>(q)) {
@@ -58,20 +63,20 @@ PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& l
   }
   const Eigen::Map<const VecX> qv(data, n);
   const auto t0 = std::chrono::steady_clock::now();
-  const CycleResult& r = s.step(qv, input);
+  const CycleResult& r = frames.is_none() ? s.step(qv, input) : s.step(qv, input, self.frame_buffer);
   const auto t1 = std::chrono::steady_clock::now();
   return PyCycleResult{r, std::chrono::duration<double>(t1 - t0).count(), self.labels()};
 }
 
 /// `cycles` cycles on an ideal loopback (q <- q + dq), without the GIL; per-cycle records.
-py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::handle& linear,
-             const py::handle& angular) {
+py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::handle& linear, const py::handle& angular,
+             const py::handle& frame) {
   const UseFlag::Claim claim(self.in_use, "CycleSolver");
   CycleSolver& s = self.solver();
   const int n = s.model().dof(), nf = s.fixture_count();
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));
   VecX q = to_vector(q0, "q", n);
-  const OperatorInput input = operator_input(linear, angular);
+  const OperatorInput input = operator_input(linear, angular, frame);
   MatX qs(n, cycles), tips(3, cycles), axes(3, cycles), res(nf, cycles);
   VecX solve(cycles), wall(cycles);
   std::vector<CycleStatus> status(static_cast<std::size_t>(cycles));
@@ -260,11 +265,15 @@ py::dict FixtureLabels::dict_of(const std::vector<double>& values) const {
   return d;
 }
 
-PyCycleSolver::PyCycleSolver(const RobotModel& robot, const py::handle& fixtures, const CycleConfig& config)
-    : solver_(robot, copy_fixtures(fixtures), config), labels_(labels_of(solver_)) {}
+PyCycleSolver::PyCycleSolver(const RobotModel& robot, const py::handle& fixtures, const CycleConfig& config,
+                             const FrameSetup& frames)
+    : solver_(robot, copy_fixtures(fixtures), config, frames), labels_(labels_of(solver_)) {
+  frame_buffer.reserve(static_cast<std::size_t>(std::max(0, solver_.frame_count())));
+}
 
-OperatorInput operator_input(py::handle linear, py::handle angular) {
+OperatorInput operator_input(py::handle linear, py::handle angular, py::handle frame) {
   OperatorInput in;
+  if (frame) in.frame = input_frame(frame);
   if (!linear.is_none()) in.linear = to_vector(linear, "linear", 3, false);
   if (!angular.is_none()) in.angular = to_vector(angular, "angular", 3, false);
   return in;
@@ -274,18 +283,43 @@ void bind_cycle(py::module_& m) {
   bind_config(m);
   bind_result(m);
   py::class_<PyCycleSolver>(m, "CycleSolver", "One control cycle of Eq. (1) over a robot and its fixtures")
-      .def(py::init([](const RobotModel& robot, const py::handle& fixtures, const py::object& config) {
+      .def(py::init([](const RobotModel& robot, const py::handle& fixtures, const py::object& config,
+                       const py::object& frames) {
              return std::make_unique<PyCycleSolver>(robot, fixtures,
-                                                    config.is_none() ? CycleConfig{} : config.cast<CycleConfig>());
+                                                    config.is_none() ? CycleConfig{} : config.cast<CycleConfig>(),
+                                                    frames.is_none() ? FrameSetup{} : frames.cast<FrameSetup>());
            }),
-           py::arg("robot"), py::arg("fixtures"), py::arg("config") = py::none())
+           py::arg("robot"), py::arg("fixtures"), py::arg("config") = py::none(), py::kw_only(),
+           py::arg("frames") = py::none())
       .def("step", &step, py::arg("q"), py::kw_only(), py::arg("linear") = py::none(), py::arg("angular") = py::none(),
+           py::arg("frame") = py::none(), py::arg("frames") = py::none(),
            "One cycle at joint positions q with the wanted tip displacement `linear` [m] and rotation "
-           "vector `angular` [rad] (base frame). Never raises for NaN: the status says invalid_input.")
+           "vector `angular` [rad], in the base or in moving frame `frame` (an index; the frame's own motion "
+           "is added). `frames`: one vfix.FrameState per moving frame (None: those of set_frames). Never raises "
+           "for NaN or a bad pose: the status says invalid_input.")
       .def("run", &run, py::arg("q"), py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(),
-           py::arg("angular") = py::none(),
-           "`cycles` cycles on an ideal loopback (q <- q + dq) with the same input each cycle, without the GIL: "
-           "dict of per-cycle arrays q, tip, axis, status, residuals, solve_time_s, cycle_time_s")
+           py::arg("angular") = py::none(), py::arg("frame") = py::none(),
+           "`cycles` cycles on an ideal loopback (q <- q + dq) with the same input each cycle and the frames of "
+           "set_frames, without the GIL: dict of per-cycle arrays q, tip, axis, status, residuals, solve_time_s, "
+           "cycle_time_s")
+      .def(
+          "set_frames",
+          [](PyCycleSolver& self, const py::handle& frames) {
+            const UseFlag::Claim claim(self.in_use, "CycleSolver");
+            frame_states(frames, self.solver().frame_count(), self.frame_buffer);
+            self.solver().set_frames(self.frame_buffer);
+          },
+          py::arg("frames"), "the frame states that step() without frames= (and a Controller's cycle) uses from now on")
+      .def(
+          "frame_pose",
+          [](PyCycleSolver& self, int i) {
+            if (i < 0 || i >= self.solver().frame_count())
+              fail("frame_pose: expected an index in [0, " + std::to_string(self.solver().frame_count()) + "), got " +
+                   std::to_string(i));
+            return Eigen::Matrix4d(self.solver().frame_pose(i).matrix());
+          },
+          py::arg("i"), "frame i's pose at t + dt of the last cycle (4x4; identity before the first)")
+      .def_property_readonly("frame_count", [](PyCycleSolver& s) { return s.solver().frame_count(); })
       .def("tool_state", &tool_state, py::arg("q"), "the tool at q (tip link, tip point, tool axis of the config)")
       .def("allowance", &allowance, py::arg("label"), py::arg("q"),
            "how far past epsilon the cycle's form of fixture `label` may end up, satisfied at q [m or rad]")

@@ -73,6 +73,9 @@ py::list phase_reports(const ScenarioRun& run) {
       d["initial_residual"] = f.initial_residual;
       d["final_residual"] = f.final_residual;
       d["violated_at_start"] = f.violated_at_start;
+      d["violations"] = f.violations;
+      d["epsilon"] = f.epsilon;
+      d["frame"] = f.frame.empty() ? py::object(py::none()) : py::object(name_str(f.frame));
       fixtures.append(d);
     }
     py::dict d;
@@ -85,8 +88,8 @@ py::list phase_reports(const ScenarioRun& run) {
   return phases;
 }
 
-/// The fixtures of phase `index` (or name), built as the run builds them.
-py::list phase_fixtures(const Scenario& s, const py::handle& phase) {
+/// The index of a phase given by index or name. @throws naming the phase and the file.
+std::size_t phase_index(const Scenario& s, const py::handle& phase) {
   std::size_t index = s.phases.size();
   if (py::isinstance<py::str>(phase)) {
     const std::string name = phase.cast<std::string>();
@@ -99,8 +102,13 @@ py::list phase_fixtures(const Scenario& s, const py::handle& phase) {
       fail("phase: expected an index in [0, " + std::to_string(s.phases.size()) + "), got " + std::to_string(i));
     index = static_cast<std::size_t>(i);
   }
+  return index;
+}
+
+/// The fixtures of phase `index` (or name), built as the run builds them.
+py::list phase_fixtures(const Scenario& s, const py::handle& phase) {
   py::list out;
-  for (auto& f : make_fixtures(s, s.phases[index])) out.append(std::shared_ptr<Fixture>(std::move(f)));
+  for (auto& f : make_fixtures(s, s.phases[phase_index(s, phase)])) out.append(std::shared_ptr<Fixture>(std::move(f)));
   return out;
 }
 
@@ -148,6 +156,27 @@ void bind_scenario(py::module_& m) {
           "initial_positions", [](const Scenario& s, const RobotModel& r) { return initial_positions(s, r); },
           py::arg("robot"), "robot.q0 as a vector (zeros elsewhere)")
       .def("fixtures", &phase_fixtures, py::arg("phase"), "the fixtures of a phase (index or name)")
+      .def_property_readonly(
+          "frames",
+          [](const Scenario& s) {
+            py::list names;
+            for (const FrameSpec& f : s.frames) names.append(name_str(f.name));
+            return names;
+          },
+          "names of the moving frames (frames:), in order: frame i of a FrameSetup")
+      .def(
+          "frame_setup",
+          [](const Scenario& s, const py::handle& phase) {
+            return make_frame_setup(s, s.phases[phase_index(s, phase)]);
+          },
+          py::arg("phase"), "the FrameSetup of a phase (index or name): which of its fixtures ride on which frame")
+      .def(
+          "input_frame",
+          [](const Scenario& s, const py::handle& phase) {
+            const int i = frame_index(s, s.phases[phase_index(s, phase)].input_frame);
+            return i == kBaseFrame ? py::object(py::none()) : py::object(py::int_(i));
+          },
+          py::arg("phase"), "the frame index of a phase's input (None: the base), for step(frame=)")
       .def(
           "cycle_config", [](const Scenario& s) { return make_cycle_config(s, load_robot(s)); },
           "the CycleConfig of control: and robot: (joint weights and posture resolved on the robot)")
@@ -157,7 +186,7 @@ void bind_scenario(py::module_& m) {
       .def_property_readonly("trajectory", &trajectory, "dict: CSV column name -> numpy array, CSV order")
       .def_property_readonly("phases", &phase_reports,
                              "per phase: name, cycles, fixtures (label, type, hard, allowance, max/initial/final "
-                             "residual, violated_at_start)")
+                             "residual, violated_at_start, violations, epsilon, frame), tracking")
       .def_property_readonly(
           "ok", [](const ScenarioRun& r) { return r.report.ok(); }, "completed, no hard violation, no solver failure")
       .def_property_readonly("warnings", [](const ScenarioRun& r) { return r.report.warnings; })

@@ -8,6 +8,7 @@ namespace vfix::python {
 
 void bind_kinematics(pybind11::module_& m);
 void bind_fixtures(pybind11::module_& m);
+void bind_frames(pybind11::module_& m);
 void bind_cycle(pybind11::module_& m);
 void bind_control(pybind11::module_& m);
 void bind_qp(pybind11::module_& m);

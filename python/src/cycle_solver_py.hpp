@@ -43,11 +43,13 @@ class UseFlag {
 
 class PyCycleSolver {
  public:
-  PyCycleSolver(const RobotModel& robot, const py::handle& fixtures, const CycleConfig& config);
+  PyCycleSolver(const RobotModel& robot, const py::handle& fixtures, const CycleConfig& config,
+                const FrameSetup& frames = {});
 
   CycleSolver& solver() noexcept { return solver_; }
   const std::shared_ptr<const FixtureLabels>& labels() const noexcept { return labels_; }
   UseFlag in_use;
+  std::vector<FrameState> frame_buffer;  ///< the frame states of the call in progress
 
  private:
   CycleSolver solver_;
@@ -61,8 +63,8 @@ struct PyCycleResult {
   std::shared_ptr<const FixtureLabels> labels;
 };
 
-/// Operator input from optional `linear` / `angular` (None: zero). NaN passes through: the
-/// cycle answers invalid_input.
-OperatorInput operator_input(py::handle linear, py::handle angular);
+/// Operator input from optional `linear` / `angular` (None: zero) in the optional `frame` (None
+/// or absent: the base). NaN passes through: the cycle answers invalid_input.
+OperatorInput operator_input(py::handle linear, py::handle angular, py::handle frame = py::handle());
 
 }  // namespace vfix::python

@@ -21,6 +21,7 @@ PYBIND11_MODULE(_vfix, m) {
   });
   vfix::python::bind_kinematics(m);
   vfix::python::bind_fixtures(m);
+  vfix::python::bind_frames(m);
   vfix::python::bind_cycle(m);
   vfix::python::bind_control(m);
   vfix::python::bind_qp(m);

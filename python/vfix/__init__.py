@@ -20,6 +20,8 @@ from ._vfix import (  # noqa: F401  (the public API)
     Sphere,
     RcmCone,
     PortRcm,
+    FrameSetup,
+    FrameState,
     ToolState,
     CycleConfig,
     CycleResult,

@@ -1,0 +1,19 @@
+#pragma once
+// Moving frames from Python (include/vfix/problem/frames.hpp): the frame states a step is given
+// and the input's frame, checked for shape (the cycle itself judges the values).
+#include <vector>
+
+#include "convert.hpp"
+#include "vfix/problem/frames.hpp"
+
+namespace vfix::python {
+
+/// `frames` (a sequence of vfix.FrameState, one per moving frame) into `buffer`.
+/// @throws vfix.Error when it is not such a sequence of `count` entries.
+void frame_states(py::handle frames, int count, std::vector<FrameState>& buffer);
+
+/// The input's frame: None is the base (kBaseFrame), else a frame index. An index out of range
+/// passes through: the cycle answers invalid_input.
+int input_frame(py::handle frame);
+
+}  // namespace vfix::python
