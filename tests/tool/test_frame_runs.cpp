@@ -1,7 +1,8 @@
 // Runs on a turning eye: the tracking figures of an input given in the eye frame compare it
 // with the tip's motion relative to the eye, and the summary of a run whose eye is seen through
 // a late tracker says which fixture went how far past its bound and that the residuals are
-// measured against the true eye. Oracle: the tip and frame columns of the trajectory, turned
+// measured against the true eye; the frames a real-time run makes on its control thread cost no
+// allocation. Oracle: the tip and frame columns of the trajectory, turned
 // into the eye's coordinates here, not the runner's frame code.
 #include <catch2/catch.hpp>
 
@@ -10,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "../../src/io/frame_track.hpp"
+#include "support/alloc_counter.hpp"
 #include "tool_runner.hpp"
 #include "vfix/io/scenario_runner.hpp"
 
@@ -142,4 +145,29 @@ TEST_CASE("the summary of a run through a late tracker names the fixture, its ex
   CHECK(ji.at("ok").get<bool>());
   CHECK_FALSE(ji.at("frames").at(0).at("tracked").get<bool>());
   CHECK(ji.at("phases").at(0).at("violations").at("hold") == 0);
+}
+
+TEST_CASE(
+    "the frames of a cycle, tracker included, are made without an allocation (the real-time run's control thread)") {
+  if (!vfix::test::allocation_counting_enabled()) return;
+  const std::string hold =
+      "      - {type: dot, label: hold, frame: eye, point: " + std::string(kTip0) + ", epsilon: 5.0e-6}\n";
+  const vfix::Scenario s = vfix::load_scenario(
+      eye_scenario("eye_alloc", "    tracker: {latency: 0.005, noise: 1.0e-6, angle_noise: 1.0e-4, seed: 3}\n", 1.0,
+                   hold, "{kind: hold, frame: eye}"));
+  const vfix::RobotModel robot = vfix::load_robot(s);
+  vfix::ToolState tool(robot.dof());
+  tool.tip = Vec3(0.005, -0.699, -0.014);
+  vfix::detail::FrameTrack track(s, robot.dof());
+  vfix::CycleSolver solver(robot, vfix::make_fixtures(s, s.phases[0]), vfix::make_cycle_config(s, robot),
+                           vfix::make_frame_setup(s, s.phases[0]));
+  vfix::test::AllocationScope scope;
+  double moved = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    track.advance((k + 1) * 1e-3);
+    solver.set_frames(track.reported());
+    moved += track.now_in(0, tool).tip.norm() + track.after_in(0, tool).tip.norm();
+  }
+  CHECK(scope.count() == 0);
+  CHECK(moved > 0.0);
 }
