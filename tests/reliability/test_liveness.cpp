@@ -80,3 +80,17 @@ TEST_CASE("liveness: a step with a large second-order error is shortened by its 
   // Case 54318: the panda at dt = 0.01, a port RCM 2.7e-6 m wide.
   check_no_feasible_hold(54318, 4);
 }
+
+TEST_CASE("liveness: degenerate Hessians no longer make the QP fail", "[liveness][regression]") {
+  // Case 19087: exact mode, the retinal robot at q = 0, entries of H of 1e-310…1e-316: a Givens
+  // rotation's a² + b² underflowed to 0, and the QP answered numerical_error (NaN).
+  check_no_feasible_hold(19087, 7);
+  // Case 26647: the same in linear mode.
+  check_no_feasible_hold(26647, 8);
+  // Case 7523: exact mode, a box QP whose H is semidefinite to round-off (damping 0, position
+  // weights 1e4): the proximal refinement crept along the flat direction until its passes ran
+  // out (max_iterations).
+  check_no_feasible_hold(7523, 3);
+  // Case 8736: the same in linear mode.
+  check_no_feasible_hold(8736, 5);
+}

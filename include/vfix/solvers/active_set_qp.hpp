@@ -168,6 +168,11 @@ class ActiveSetQp {
   void record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation) noexcept;
   const QpResult& run(const QpProblem& pb, std::span<const ActiveConstraint> ws, bool warm, bool same_hessian) noexcept;
   Outcome refine(const QpProblem& pb) noexcept;
+  /// Up to max_refinements proximal passes; jump: extrapolate() when they creep.
+  Outcome proximal_passes(const QpProblem& pb, bool jump) noexcept;
+  /// Moves x along the last refinement pass's direction to the minimum on the feasible ray;
+  /// false (x unchanged) when that gains nothing over another pass.
+  bool extrapolate(const QpProblem& pb) noexcept;
   const QpResult& finish(const QpProblem& pb, Outcome outcome) noexcept;
 
   QpSettings settings_;
@@ -205,3 +210,4 @@ class ActiveSetQp {
 #include "vfix/solvers/impl/active_set_setup.hpp"
 #include "vfix/solvers/impl/active_set_working_set.hpp"
 #include "vfix/solvers/impl/active_set_iterate.hpp"
+#include "vfix/solvers/impl/active_set_refine.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// ActiveSetQp, the dual iteration (Goldfarb–Idnani steps 1 and 2), refinement and the
-// public entry points.
+// ActiveSetQp, the dual iteration (Goldfarb–Idnani steps 1 and 2) and the public entry
+// points.
 // Part of vfix/solvers/active_set_qp.hpp (header-only): include that.
 #include "vfix/solvers/active_set_qp.hpp"
 
@@ -177,39 +177,6 @@ inline bool ActiveSetQp::skipped_hold(const QpProblem& pb) noexcept {
     if (ac.kind == ConstraintKind::equality ? std::abs(slack) > allowed : slack < -allowed) return false;
   }
   return true;
-}
-
-inline ActiveSetQp::Outcome ActiveSetQp::refine(const QpProblem& pb) noexcept {
-  const int n = n_;
-  const double gnorm = pb.g.head(n).norm();
-  const double rho_min = settings_.regularization_min * scale_;
-  double last_move = std::numeric_limits<double>::infinity();
-  double stationarity = std::numeric_limits<double>::infinity();
-  if (settings_.max_refinements == 0) return Outcome::solved;  // the regularized solution
-  for (int pass = 0; pass < settings_.max_refinements; ++pass) {
-    // Proximal step: minimize f(x) + ½ρ‖x − xprev‖² with xprev = the current x.
-    xprev_.head(n) = x_.head(n);
-    gbuf_.head(n) = pb.g.head(n) - rho_ * xprev_.head(n);
-    ws_.clear();
-    for (int k = 0; k < q_; ++k) ws_.push_back(act_[static_cast<std::size_t>(k)]);
-    reset_active();
-    start_unconstrained();
-    Outcome out = add_equalities(pb);
-    if (out == Outcome::solved) out = add_working_set(pb, ws_);
-    if (out == Outcome::solved) out = iterate(pb);
-    if (out != Outcome::solved) return out;
-    const double move = (x_.head(n) - xprev_.head(n)).norm();
-    stationarity = rho_ * move;
-    if (stationarity <= settings_.refinement_tolerance * (1.0 + gnorm)) return Outcome::solved;
-    // Slow contraction (curvature small against ρ): a smaller ρ contracts faster.
-    if (move > 0.3 * last_move && rho_ > rho_min) {
-      const double rho = rho_;
-      if (!cholesky(pb, std::max(0.1 * rho, rho_min), scale_) && !cholesky(pb, rho, scale_))
-        return Outcome::numerical_error;  // ρ worked a moment ago: only round-off gets here
-    }
-    last_move = move;
-  }
-  return stationarity <= settings_.refinement_acceptance * (1.0 + gnorm) ? Outcome::solved : Outcome::max_iterations;
 }
 
 inline const QpResult& ActiveSetQp::run(const QpProblem& pb, std::span<const ActiveConstraint> ws, bool warm,

@@ -6,6 +6,16 @@
 
 namespace vfix {
 
+namespace detail {
+/// √(a² + b²) of a Givens rotation: the plain formula (std::hypot is 10× slower; |a|, |b| ≪
+/// 1e150 here), and hypot only where the squares underflow — subnormal entries of H give
+/// a² + b² = 0 and the rotation 0/0.
+inline double rotation_norm(double a, double b) noexcept {
+  const double h = std::sqrt(a * a + b * b);
+  return h >= 0x1p-500 ? h : std::hypot(a, b);
+}
+}  // namespace detail
+
 inline std::uint8_t& ActiveSetQp::flag(const ActiveConstraint& ac) noexcept {
   const auto i = static_cast<std::size_t>(ac.index);
   switch (ac.kind) {
@@ -96,7 +106,7 @@ inline void ActiveSetQp::add_to_factorization() noexcept {
   for (int j = n - 1; j > q; --j) {
     const double a = d_[j - 1], b = d_[j];
     if (b == 0.0) continue;
-    const double h = std::sqrt(a * a + b * b);  // |a|, |b| ≪ 1e150 here; hypot is 10× slower
+    const double h = detail::rotation_norm(a, b);
     const double cs = a / h, sn = b / h;
     d_[j - 1] = h;
     d_[j] = 0.0;
@@ -124,7 +134,7 @@ inline void ActiveSetQp::drop(int l) noexcept {
   for (int j = l; j < qn; ++j) {
     const double a = R_(j, j), b = R_(j + 1, j);
     if (b == 0.0) continue;
-    const double h = std::sqrt(a * a + b * b);  // |a|, |b| ≪ 1e150 here; hypot is 10× slower
+    const double h = detail::rotation_norm(a, b);
     const double cs = a / h, sn = b / h;
     R_(j, j) = h;
     R_(j + 1, j) = 0.0;

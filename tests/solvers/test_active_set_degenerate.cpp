@@ -1,0 +1,119 @@
+// ActiveSetQp on the degenerate Hessians the long property run found: entries of H in the
+// subnormal range (the Givens rotations' a² + b² underflowed to 0), and box QPs whose H is
+// semidefinite to round-off (the proximal refinement crept along the flat direction until
+// its passes ran out). Oracles: the KKT conditions, and the same QP with the tiny entries
+// set to zero.
+#include <catch2/catch.hpp>
+
+#include <random>
+#include <string>
+
+#include "solvers/qp_testing.hpp"
+#include "support/seed.hpp"
+#include "vfix/solvers/active_set_qp.hpp"
+#include "vfix/solvers/qp_json.hpp"
+
+using namespace vfix;
+
+namespace {
+
+constexpr double kKktTol = 1e-8;
+
+QpProblem dumped(const std::string& name) { return read_qp_json(std::string(VFIX_SOURCE_DIR) + "/tests/data/qp/" + name); }
+
+/// The problem with every entry of H below `below` in magnitude set to zero.
+QpProblem flushed(QpProblem pb, double below) {
+  for (int j = 0; j < pb.n; ++j)
+    for (int i = 0; i < pb.n; ++i)
+      if (std::abs(pb.H(i, j)) < below) pb.H(i, j) = 0.0;
+  return pb;
+}
+
+void require_solved_like(const QpProblem& pb, const QpProblem& oracle_pb) {
+  ActiveSetQp qp(pb.n, std::max(pb.m, 1), pb.p), oracle(pb.n, std::max(pb.m, 1), pb.p);
+  const QpResult& r = qp.solve(pb);
+  INFO(test::check_kkt(pb, r).str());
+  REQUIRE(r.status == QpStatus::solved);
+  CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+  const QpResult& o = oracle.solve(oracle_pb);
+  REQUIRE(o.status == QpStatus::solved);
+  CHECK(std::abs(r.objective - o.objective) <= 1e-9 * std::abs(o.objective));
+}
+
+}  // namespace
+
+TEST_CASE("active set: subnormal Hessian entries (property case 19087)", "[regression]") {
+  const QpProblem pb = dumped("subnormal_hessian_case19087.json");
+  REQUIRE(std::abs(pb.H(4, 0)) < 1e-300);  // the dump still holds the subnormal entries
+  require_solved_like(pb, flushed(pb, 1e-300));
+}
+
+TEST_CASE("active set: seeded random QPs with subnormal Hessian entries", "[regression]") {
+  // Definite H = MᵀM + δI with a few off-diagonal pairs replaced by ±1e-305…1e-320, a box:
+  // the answer must be that of the same QP with those entries zero.
+  std::mt19937_64 rng(test::seed());
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int c = 0; c < test::count(200); ++c) {
+    const int n = 2 + static_cast<int>(U(rng) * 7);
+    QpProblem pb(n, 0);
+    MatX M(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) M(i, j) = (U(rng) < 0.5 ? 0.0 : N(rng));
+    pb.H = M.transpose() * M;
+    pb.H.diagonal().array() += 1e-3 + U(rng);
+    for (int k = 0; k < n; ++k) {
+      const int i = static_cast<int>(U(rng) * n), j = static_cast<int>(U(rng) * n);
+      if (i == j) continue;
+      // Moving |Hᵢⱼ| onto both diagonal entries adds the semidefinite [e −e; −e e]: H stays definite.
+      const double e = std::abs(pb.H(i, j));
+      pb.H(i, i) += e;
+      pb.H(j, j) += e;
+      pb.H(i, j) = pb.H(j, i) = (U(rng) < 0.5 ? -1.0 : 1.0) * std::pow(10.0, -305.0 - 15.0 * U(rng));
+    }
+    for (int j = 0; j < n; ++j) {
+      pb.g[j] = N(rng);
+      pb.lb[j] = -0.1 - U(rng);
+      pb.ub[j] = 0.1 + U(rng);
+    }
+    INFO("case " << c << ", n " << n);
+    require_solved_like(pb, flushed(pb, 1e-300));
+  }
+}
+
+TEST_CASE("active set: a box QP with a semidefinite Hessian (property case 7523)", "[regression]") {
+  const QpProblem pb = dumped("semidefinite_box_case7523.json");
+  ActiveSetQp qp(pb.n, 1);
+  const QpResult& r = qp.solve(pb);
+  INFO(test::check_kkt(pb, r).str());
+  REQUIRE(r.status == QpStatus::solved);
+  CHECK(qp.regularized());
+  CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+}
+
+TEST_CASE("active set: seeded random box QPs with a rank-deficient Hessian of large scale", "[regression]") {
+  // H = JᵀWJ with J of rank n − 1 (more joints than task rows) and weights 1e3…1e5, a small
+  // box, as in the cycle without damping: the flat direction of H runs to the box's corner.
+  std::mt19937_64 rng(test::seed());
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int c = 0; c < test::count(200); ++c) {
+    const int n = 3 + static_cast<int>(U(rng) * 6);
+    QpProblem pb(n, 0);
+    MatX J(n - 1, n);
+    for (int i = 0; i < n - 1; ++i)
+      for (int j = 0; j < n; ++j) J(i, j) = N(rng);
+    const double w = std::pow(10.0, 3.0 + 2.0 * U(rng));
+    pb.H = w * J.transpose() * J;
+    for (int j = 0; j < n; ++j) {
+      pb.g[j] = 1e-2 * N(rng);
+      pb.lb[j] = -2e-3 * (1.0 + U(rng));
+      pb.ub[j] = 2e-3 * (1.0 + U(rng));
+    }
+    ActiveSetQp qp(n, 1);
+    const QpResult& r = qp.solve(pb);
+    INFO("case " << c << ", n " << n << ", weight " << w << ": " << test::check_kkt(pb, r).str());
+    REQUIRE(r.status == QpStatus::solved);
+    CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+  }
+}
