@@ -105,8 +105,13 @@ TEST_CASE("active set: seeded random box QPs with a rank-deficient Hessian of la
       for (int j = 0; j < n; ++j) J(i, j) = N(rng);
     const double w = std::pow(10.0, 3.0 + 2.0 * U(rng));
     pb.H = w * J.transpose() * J;
+    // g mostly in the range of H (the task's pull), with a part of 1e-8 along the flat
+    // direction: the passes move x along it by ~1e-8/ρ per pass, far short of the box.
+    VecX pull(n - 1);
+    for (int i = 0; i < n - 1; ++i) pull[i] = 1e-6 * w * N(rng);
+    pb.g.head(n) = J.transpose() * pull;
     for (int j = 0; j < n; ++j) {
-      pb.g[j] = 1e-2 * N(rng);
+      pb.g[j] += 1e-8 * N(rng);
       pb.lb[j] = -2e-3 * (1.0 + U(rng));
       pb.ub[j] = 2e-3 * (1.0 + U(rng));
     }
