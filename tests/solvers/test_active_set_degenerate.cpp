@@ -19,7 +19,9 @@ namespace {
 
 constexpr double kKktTol = 1e-8;
 
-QpProblem dumped(const std::string& name) { return read_qp_json(std::string(VFIX_SOURCE_DIR) + "/tests/data/qp/" + name); }
+QpProblem dumped(const std::string& name) {
+  return read_qp_json(std::string(VFIX_SOURCE_DIR) + "/tests/data/qp/" + name);
+}
 
 /// The problem with every entry of H below `below` in magnitude set to zero.
 QpProblem flushed(QpProblem pb, double below) {
