@@ -10,7 +10,10 @@
 //   2. active constraints: the same stack with the tip pushed into the corner of K planes
 //      (normals 25° off the push, spread about it), up to three of them active at once;
 //   3. the demo (data/scenarios/retinal_vein_cannulation.yaml) per phase: the hold at the
-//      vessel under 150 µm RMS tremor against the approach and pivot phases of the same run.
+//      vessel under 150 µm RMS tremor against the approach and pivot phases of the same run;
+//   4. the hold in the harness: the stack of section 1 and a dot (ε = 5 µm) at the start tip,
+//      the hand's 150 µm RMS tremor pushing on it, exact mode with and without the boundary
+//      cuts (CycleConfig::exact_boundary_cuts), against the pivoting task without the dot.
 // Every figure is the median / p99 / p99.9 / max of steady_clock times of CycleSolver::step
 // (section 3: of the controller's cycle, as `vfix run` reports it).
 
@@ -113,6 +116,36 @@ void demo_section(const std::string& root) {
   }
 }
 
+/// The wanted displacement toward the start tip plus a tremor of `rms` per axis (sums of
+/// sines at 8–12 Hz, unlike per axis): the tip pushed on a dot at the start in a new direction
+/// every cycle.
+InputLaw tremor_about(const Task& task, double rms, double dt) {
+  return [&task, rms, dt](int k, const Vec3& tip) {
+    const double t = k * dt, w = 2.0 * M_PI;
+    const Vec3 wave(std::sin(w * 10.0 * t) + std::sin(w * 8.3 * t + 1.0), std::sin(w * 11.1 * t + 2.0) +
+                    std::sin(w * 9.2 * t + 0.5), std::sin(w * 12.0 * t + 4.0) + std::sin(w * 8.8 * t + 3.0));
+    return Vec3(task.tip0 + rms * wave - tip);  // each sum of two sines has RMS 1
+  };
+}
+
+void hold_section(const Task& task, const Geometry& geo, const CycleConfig& exact, int cycles) {
+  print_header("4. the hold: port + eye + a 5 µm dot at the start tip, 150 µm RMS tremor on it, exact");
+  const RunResult pivot = run(task, surgical_stack(geo, 12, FixtureForm::linear), exact, cycles);
+  print_row("pivot (no dot)", pivot, pivot.cycle_us.median, "of pivot");
+  for (bool boundary : {true, false}) {
+    CycleConfig c = exact;
+    c.exact_boundary_cuts = boundary;
+    auto f = surgical_stack(geo, 12, FixtureForm::linear);
+    FixtureOptions o;
+    o.label = "dot";
+    f.push_back(std::make_unique<DotFixture>(task.tip0, 5e-6, o));
+    const RunResult r = run(task, std::move(f), c, cycles, tremor_about(task, 1.5e-4, c.dt));
+    print_row(boundary ? "hold, boundary cuts" : "hold, cuts at v/|v|", r, pivot.cycle_us.median, "of pivot");
+    std::printf("%-34s %8s QP iterations per cycle (mean) %.2f, p99 / pivot %.2fx\n", "", "", r.mean_iterations,
+                r.cycle_us.p99 / pivot.cycle_us.median);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -124,5 +157,6 @@ int main(int argc, char** argv) {
   no_go_section(rt.task, rt.geo, exact, linear, cycles);
   active_section(rt.task, rt.geo, exact, cycles);
   demo_section(root);
+  hold_section(rt.task, rt.geo, exact, cycles);
   return 0;
 }

@@ -5,13 +5,14 @@
 
 #include "row_generator.hpp"
 #include "solve_log.hpp"
+#include "vfix/problem/ball_boundary.hpp"
 #include "vfix/solvers/active_set_qp.hpp"
 
 namespace vfix::detail {
 
 enum class LoopOutcome { solved, infeasible, failure, rows_exhausted };
 
-class CutLoop {
+class CutLoop final : private CutDirection {
  public:
   /// Setup: room for the warm-start set of `max_rows` rows and `dof` bounds.
   CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& config, int max_rows, int dof);
@@ -23,10 +24,19 @@ class CutLoop {
   LoopOutcome run(QpProblem& pb, bool use_memory, SolveLog& log, CycleResult& result) noexcept;
 
  private:
+  /// A ball's cut at the QP's minimum on it, the last solve's other active rows held
+  /// (CycleConfig::exact_boundary_cuts).
+  bool choose(int b, const Vec3& v, Vec3& dir) noexcept override;
+
+  enum class Hessian { unknown, factorized, failed };
+
   RowGenerator* rows_;
   ActiveSetQp* solver_;
   const CycleConfig* config_;
   std::vector<ActiveConstraint> warm_;
+  BallBoundary ball_;
+  const QpProblem* pb_ = nullptr;  // the problem of the current run
+  Hessian hessian_ = Hessian::unknown;
 };
 
 }  // namespace vfix::detail

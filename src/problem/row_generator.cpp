@@ -178,7 +178,7 @@ int RowGenerator::separate_facets(QpProblem& pb, int b, const Vec3& v) noexcept 
   return claim_and_append(pb, tag) ? 1 : -1;
 }
 
-int RowGenerator::separate(QpProblem& pb, const VecX& x) noexcept {
+int RowGenerator::separate(QpProblem& pb, const VecX& x, CutDirection* cuts) noexcept {
   const double tol = config_->qp_feasibility_tolerance;
   int added = 0;
   for (int b : blocks_->hard()) {
@@ -199,7 +199,8 @@ int RowGenerator::separate(QpProblem& pb, const VecX& x) noexcept {
       case BlockForm::cuts: {
         const double nv = norm_k(v, k);
         if (nv > p.r_eff * (1.0 + config_->exact_tolerance) + kCutMarginTolerances * tol) {
-          for (int i = 0; i < k; ++i) tag.dir[i] = v[i] / nv;
+          if (!cuts || !cuts->choose(b, v, tag.dir))
+            for (int i = 0; i < k; ++i) tag.dir[i] = v[i] / nv;
           wanted = true;
         }
         break;

@@ -28,6 +28,17 @@ enum SingleRow : std::uint8_t {
   kInnerRow = 1u << 2,  ///< shell's inner-side row −ûᵀv ≤ −inner
 };
 
+/// Where a violated ball block's tangent cut touches the ball (exact mode); without one, at v/‖v‖.
+class CutDirection {
+ public:
+  /// dir (unit in R^k, zero beyond k): the cut's direction for block b, whose value v is outside
+  /// its ball; false: none better than v/‖v‖ (dir untouched).
+  virtual bool choose(int b, const Vec3& v, Vec3& dir) noexcept = 0;
+
+ protected:
+  ~CutDirection() = default;
+};
+
 class RowGenerator {
  public:
   /// Setup: room for `max_rows` rows and the blocks' facet marks.
@@ -44,15 +55,19 @@ class RowGenerator {
   void add_remembered(QpProblem& pb, std::vector<ActiveConstraint>& warm) noexcept;
   /// Every row of every hard block (the full polyhedral QP); false when out of rows.
   bool add_all(QpProblem& pb) noexcept;
-  /// For each hard block, the most violated of its rows not yet in `pb` at x is appended.
+  /// For each hard block, the most violated of its rows not yet in `pb` at x is appended (a
+  /// ball's cut where `cuts` chooses, if given).
   /// @return the rows added, or −1 when out of rows
-  int separate(QpProblem& pb, const VecX& x) noexcept;
+  int separate(QpProblem& pb, const VecX& x, CutDirection* cuts = nullptr) noexcept;
   /// Keeps the active rows and bounds of r (rows of `pb`) for the next cycle.
   void remember(const QpResult& r, const QpProblem& pb) noexcept;
   /// The fixture row `row` of the last solve belongs to.
   int fixture_of_row(int row) const noexcept;
   /// Some remembered row (for the next cycle's warm start) belongs to fixture f.
   bool remembers_fixture(int f) const noexcept;
+  /// What row `row` of the last solve stands for.
+  const RowTag& tag(int row) const noexcept { return tags_[static_cast<std::size_t>(row)]; }
+  const CycleBlocks& blocks() const noexcept { return *blocks_; }
 
  private:
   bool claim(const RowTag& tag) noexcept;

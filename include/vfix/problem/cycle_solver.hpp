@@ -143,6 +143,11 @@ struct CycleConfig {
   /// only in proportion to its distance (velocity damper), as a fraction of the joint's range;
   /// 0: the hard bound only [-].
   double limit_zone = 0.0;
+  // ---- exact cut loop (problem layer); see docs/cycle.md ----
+  /// A violated ball's cut touches it where the QP's minimum on the ball lies with the other
+  /// active rows held (a 1-D secular equation, vfix/problem/ball_boundary.hpp): the next solve
+  /// lands on the ball, where cuts at v/‖v‖ (false) approach it over many rounds.
+  bool exact_boundary_cuts = true;
 };
 
 /// `config` with the joint terms at their recommended values: regularization 1e-7 (the null

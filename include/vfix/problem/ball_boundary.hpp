@@ -1,0 +1,72 @@
+#pragma once
+/// @file
+/// The minimum of the cycle's quadratic on the boundary of one ball block, with the other active
+/// constraints held: where exact mode's tangent cut has to touch the ball so that the next
+/// solve lands on it (Eq. 1 with one nonlinear constraint ‖a + BΔq‖ ≤ r of Eqs. 2–4).
+///
+/// Problem: minimize ½xᵀHx + gᵀx  s.t.  Cx = c (the held rows),  ‖a + Bx‖ ≤ r,  B k×n, k ≤ 3.
+/// With P = H⁻¹ − H⁻¹Cᵀ(CH⁻¹Cᵀ)⁻¹CH⁻¹ (the inverse on the held rows' null space) and
+/// M = BPBᵀ (k×k), the KKT conditions give v = a + Bx = (I + σM)⁻¹ v₀, σ ≥ 0, where v₀ is the
+/// value without the ball. ‖v(σ)‖ = r is a 1-D secular equation, as in a trust-region
+/// subproblem; 1/‖v(σ)‖ is concave in σ, so Newton from σ = 0 increases monotonically to the
+/// root (Moré & Sorensen 1983). v₀ comes from any KKT point of the problem with the ball
+/// replaced by cuts dⱼᵀv ≤ r (multipliers λⱼ): v₀ = v + M Σ λⱼdⱼ.
+///
+/// Real-time: storage sized at construction; nothing allocates or throws after it.
+
+#include <Eigen/Cholesky>
+
+#include "vfix/core/types.hpp"
+
+namespace vfix {
+
+class BallBoundary {
+ public:
+  /// Setup (allocates): room for up to max_vars variables (and as many held rows).
+  explicit BallBoundary(int max_vars);
+
+  /// Starts a problem with Hessian H (its leading n×n) and no held rows. Real-time.
+  /// @return false when H is not positive definite (no boundary point then)
+  bool factorize(const MatX& H, int n) noexcept;
+
+  /// Holds the row cᵀx = const (an n-vector expression: a row of A or E, or a unit vector for
+  /// a bound). A row dependent on the held ones (in the H⁻¹ metric) is ignored. Real-time.
+  template <class Normal>
+  void hold(const Normal& c) noexcept {
+    if (held_ >= n_) return;
+    for (int i = 0; i < n_; ++i) basis_(i, held_) = c[i];
+    add_held();
+  }
+  /// Holds the bound on variable j (xⱼ = const). Real-time.
+  void hold_variable(int j) noexcept;
+  /// Forgets the held rows, keeps the factorization of H. Real-time.
+  void release() noexcept { held_ = 0; }
+
+  /// The boundary point v* (‖v*‖ = r, in R^k, zero beyond k) of the problem with the held rows.
+  /// @param B  the block's k×n map (leading k rows and n columns used)
+  /// @param v  a + Bx at a KKT point of the problem with the held rows and cuts of the ball
+  /// @param w  Σ λⱼdⱼ over the ball's active cuts (zero when none is active)
+  /// @param r  the ball's radius (> 0) [units of v]
+  /// @return false when there is none: H not factorized, v₀ inside the ball (the ball is not
+  ///         active with these rows held), or the rows leave the ball out of reach.
+  bool boundary_point(const Matrix3X& B, int k, const Vec3& v, const Vec3& w, double r, Vec3& v_star) noexcept;
+
+  /// σ of the last boundary_point (the ball's multiplier scaled: Hx + g + Cᵀν + σBᵀv* = 0).
+  double sigma() const noexcept { return sigma_; }
+
+ private:
+  void add_held() noexcept;
+  /// y minus its part in the span of the held basis.
+  template <class Column>
+  void off_held(Column&& y) const noexcept;
+
+  Eigen::LLT<MatX> llt_;
+  MatX basis_;  // orthonormal basis of L⁻¹Cᵀ, leading n×held_
+  MatX yb_;     // L⁻¹Bᵀ projected off the held basis, n×3
+  int n_ = 0;
+  int held_ = 0;
+  bool factorized_ = false;
+  double sigma_ = 0.0;
+};
+
+}  // namespace vfix

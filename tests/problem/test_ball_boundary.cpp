@@ -1,0 +1,156 @@
+// BallBoundary against an independent oracle: the KKT system of the ball-constrained problem
+// with the held rows, solved densely (LU) for each multiplier σ and bisected on ‖v(σ)‖ = r.
+#include <catch2/catch.hpp>
+
+#include <Eigen/LU>
+#include <random>
+
+#include "problem_testing.hpp"
+#include "support/seed.hpp"
+#include "vfix/problem/ball_boundary.hpp"
+
+using namespace vfix;
+using namespace vfix::ptest;
+
+namespace {
+
+struct BallProblem {
+  MatX H, C;   // n×n, q×n
+  Matrix3X B;  // k×n in use, zero below
+  VecX g, c;
+  Vec3 a = Vec3::Zero();
+  int n = 0, k = 0;
+};
+
+/// The held rows of the problem: the first `bounds` of them are unit rows (bounds on variables).
+BallProblem random_problem(std::mt19937_64& rng, int bounds) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  BallProblem p;
+  p.n = static_cast<int>(uniform(rng, 3, 10.999));
+  p.k = static_cast<int>(uniform(rng, 1, 3.999));
+  const int q = std::min(static_cast<int>(uniform(rng, 0, p.n - p.k + 0.999)), p.n - p.k);
+  const MatX R = MatX::NullaryExpr(p.n, p.n, [&] { return N(rng); });
+  p.H = R.transpose() * R + 0.1 * MatX::Identity(p.n, p.n);
+  p.g = VecX::NullaryExpr(p.n, [&] { return N(rng); });
+  p.C = MatX::NullaryExpr(q, p.n, [&] { return N(rng); });
+  for (int i = 0; i < std::min(bounds, q); ++i) p.C.row(i) = VecX::Unit(p.n, i % p.n).transpose();
+  p.c = VecX::NullaryExpr(q, [&] { return N(rng); });
+  p.B = Matrix3X::Zero(3, p.n);
+  for (int i = 0; i < p.k; ++i)
+    for (int j = 0; j < p.n; ++j) p.B(i, j) = N(rng);
+  for (int i = 0; i < p.k; ++i) p.a[i] = N(rng);
+  return p;
+}
+
+/// Minimum of ½xᵀHx + gᵀx + ½σ‖a + Bx‖² with Cx = c: x of the KKT point with multiplier σ.
+VecX penalized_minimum(const BallProblem& p, double sigma) {
+  const int q = static_cast<int>(p.C.rows());
+  MatX K = MatX::Zero(p.n + q, p.n + q);
+  const MatX Bk = p.B.topRows(p.k);
+  K.topLeftCorner(p.n, p.n) = p.H + sigma * Bk.transpose() * Bk;
+  K.topRightCorner(p.n, q) = p.C.transpose();
+  K.bottomLeftCorner(q, p.n) = p.C;
+  VecX rhs(p.n + q);
+  rhs.head(p.n) = -p.g - sigma * Bk.transpose() * p.a.head(p.k);
+  rhs.tail(q) = p.c;
+  return K.fullPivLu().solve(rhs).head(p.n);
+}
+
+Vec3 value(const BallProblem& p, const VecX& x) {
+  Vec3 v = Vec3::Zero();
+  v.head(p.k) = p.a.head(p.k) + p.B.topRows(p.k) * x;
+  return v;
+}
+
+/// The KKT point of the problem with the ball replaced by the cuts dⱼᵀv = r (rows of D, as
+/// equalities: any sign of λ): x and w = Σ λⱼdⱼ.
+std::pair<VecX, Vec3> cut_point(const BallProblem& p, const MatX& D, double r) {
+  const int q = static_cast<int>(p.C.rows()), m = static_cast<int>(D.rows());
+  MatX K = MatX::Zero(p.n + q + m, p.n + q + m);
+  const MatX N = D * p.B.topRows(p.k);  // m×n
+  K.topLeftCorner(p.n, p.n) = p.H;
+  K.block(0, p.n, p.n, q) = p.C.transpose();
+  K.block(0, p.n + q, p.n, m) = N.transpose();
+  K.block(p.n, 0, q, p.n) = p.C;
+  K.block(p.n + q, 0, m, p.n) = N;
+  VecX rhs = VecX::Zero(p.n + q + m);
+  rhs.head(p.n) = -p.g;
+  rhs.segment(p.n, q) = p.c;
+  for (int j = 0; j < m; ++j) rhs[p.n + q + j] = r - D.row(j).dot(p.a.head(p.k));
+  const VecX s = K.fullPivLu().solve(rhs);
+  Vec3 w = Vec3::Zero();
+  w.head(p.k) = D.transpose() * s.tail(m);
+  return {s.head(p.n), w};
+}
+
+/// The oracle's σ* with ‖v(σ*)‖ = r (‖v(σ)‖ decreases with σ): bisection.
+double oracle_sigma(const BallProblem& p, double r) {
+  double lo = 0.0, hi = 1.0;
+  while (value(p, penalized_minimum(p, hi)).norm() > r) hi *= 4.0;
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (value(p, penalized_minimum(p, mid)).norm() > r ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+BallBoundary loaded(const BallProblem& p, int bounds) {
+  BallBoundary ball(p.n);
+  REQUIRE(ball.factorize(p.H, p.n));
+  for (int i = 0; i < p.C.rows(); ++i) {
+    if (i < bounds)
+      ball.hold_variable(i % p.n);
+    else
+      ball.hold(p.C.row(i));
+  }
+  return ball;
+}
+
+}  // namespace
+
+TEST_CASE("BallBoundary finds the KKT point of the ball-constrained QP with rows held", "[problem][ball_boundary]") {
+  std::mt19937_64 rng(vfix::test::seed() + 71);
+  const int cases = vfix::test::count(300);
+  for (int t = 0; t < cases; ++t) {
+    const int bounds = t % 3;
+    const BallProblem p = random_problem(rng, bounds);
+    const Vec3 v_free = value(p, penalized_minimum(p, 0.0));
+    const double r = uniform(rng, 0.05, 0.9) * v_free.norm();
+    BallBoundary ball = loaded(p, bounds);
+    // From a KKT point with 0, 1 or 2 cuts at random directions (2 only when k ≥ 2).
+    const int cuts = std::min(t % 3, p.k - 1 + (p.k == 1 ? 1 : 0));
+    MatX D(cuts, p.k);
+    for (int j = 0; j < cuts; ++j) {
+      Vec3 d = random_unit(rng);
+      d.tail(3 - p.k).setZero();
+      if (d.norm() < 1e-3) d = Vec3::UnitX();
+      D.row(j) = (d / d.norm()).head(p.k).transpose();
+    }
+    const auto [x_cut, w] = cut_point(p, D, r);
+    Vec3 v_star;
+    INFO("case " << t << ": n " << p.n << ", k " << p.k << ", held " << p.C.rows() << ", cuts " << cuts);
+    REQUIRE(ball.boundary_point(p.B, p.k, value(p, x_cut), w, r, v_star));
+    const double sigma = oracle_sigma(p, r);
+    const Vec3 v_oracle = value(p, penalized_minimum(p, sigma));
+    CHECK(std::abs(v_star.norm() - r) <= 1e-12 * r);
+    CHECK((v_star - v_oracle).norm() <= 1e-8 * r);
+    CHECK(std::abs(ball.sigma() - sigma) <= 1e-6 * sigma);
+    CHECK(v_star.tail(3 - p.k).isZero());
+  }
+}
+
+TEST_CASE("BallBoundary reports no boundary point when the ball is not active or out of reach", "[problem][ball_boundary]") {
+  std::mt19937_64 rng(vfix::test::seed() + 72);
+  const BallProblem p = random_problem(rng, 0);
+  BallBoundary ball = loaded(p, 0);
+  const Vec3 v_free = value(p, penalized_minimum(p, 0.0));
+  Vec3 v_star = Vec3::Constant(7.0);
+  CHECK_FALSE(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 1.01 * v_free.norm(), v_star));
+  // Every variable held: no step moves v, so a ball that v is outside of cannot be reached.
+  for (int j = 0; j < p.n; ++j) ball.hold_variable(j);
+  CHECK_FALSE(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 0.5 * v_free.norm(), v_star));
+  CHECK(v_star == Vec3::Constant(7.0));
+  MatX not_definite = MatX::Zero(p.n, p.n);
+  CHECK_FALSE(ball.factorize(not_definite, p.n));
+  CHECK_FALSE(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 0.5 * v_free.norm(), v_star));
+}

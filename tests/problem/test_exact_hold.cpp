@@ -1,0 +1,70 @@
+// Exact mode holding a dot under tremor (the tip pushed against the ball in a new direction
+// every cycle): the boundary cuts (CycleConfig::exact_boundary_cuts) end on the ball in about
+// one round, where cuts at v/‖v‖ take many, and both meet the dot to the cut tolerance.
+#include <catch2/catch.hpp>
+
+#include <random>
+
+#include "problem_testing.hpp"
+#include "support/seed.hpp"
+
+using namespace vfix;
+using namespace vfix::ptest;
+
+namespace {
+
+constexpr double kEpsilon = 5e-6;  // the dot's radius [m]
+
+CycleSolver hold_solver(const RobotModel& robot, const ToolState& s, bool boundary_cuts) {
+  CycleConfig cfg;
+  cfg.mode = SolveMode::exact;
+  cfg.exact_boundary_cuts = boundary_cuts;
+  std::vector<std::unique_ptr<Fixture>> f;
+  f.push_back(std::make_unique<DotFixture>(s.tip, kEpsilon));
+  f.push_back(std::make_unique<PortRcmFixture>(s.tip - 0.01 * s.axis, 1e-5));
+  return CycleSolver(robot, std::move(f), cfg);
+}
+
+}  // namespace
+
+TEST_CASE("exact mode holds a dot under tremor in few rounds with boundary cuts", "[problem][exact][hold]") {
+  const RobotModel robot = retinal_robot();
+  VecX q(6);
+  q << 0.3, -0.6, 0.0, 0.1, 0.1, 0.0;
+  const ToolState s = state_at(robot, q);
+  CycleSolver boundary = hold_solver(robot, s, true), kelley = hold_solver(robot, s, false);
+  std::mt19937_64 rng(vfix::test::seed() + 17);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const int cycles = vfix::test::count(400);
+  const CycleConfig& cfg = boundary.config();
+  long rounds_boundary = 0, rounds_kelley = 0;
+  double worst_tip_gap = 0.0;
+  int ok = 0;
+  for (int k = 0; k < cycles; ++k) {
+    OperatorInput in;
+    in.linear = 3e-5 * Vec3(N(rng), N(rng), N(rng));  // far beyond the dot: always pushing on it
+    const CycleResult& rb = boundary.step(q, in);
+    const CycleResult& rk = kelley.step(q, in);
+    INFO("cycle " << k);
+    REQUIRE(rb.status == CycleStatus::ok);
+    REQUIRE(rk.status == CycleStatus::ok);
+    ++ok;
+    // The hard fixtures' rule after the step: within ε(1 + exact_tolerance) and the slacks.
+    const double allowed = kEpsilon * cfg.exact_tolerance + cfg.second_order_tolerance + cfg.verify_tolerance;
+    CHECK(rb.residuals[0] <= allowed);
+    rounds_boundary += rb.rounds;
+    rounds_kelley += rk.rounds;
+    worst_tip_gap = std::max(worst_tip_gap, (rb.after.tip - rk.after.tip).norm());
+    q += rb.dq;
+  }
+  const double mean_boundary = static_cast<double>(rounds_boundary) / ok;
+  const double mean_kelley = static_cast<double>(rounds_kelley) / ok;
+  INFO("rounds per cycle: boundary " << mean_boundary << ", v/|v| " << mean_kelley << "; worst tip gap "
+                                     << worst_tip_gap);
+  CHECK(mean_boundary <= 2.0);
+  CHECK(mean_kelley >= 3.0 * mean_boundary);
+  // Both tips lie within the cut tolerance of the same ball (radius ε from the dot's centre).
+  CHECK(worst_tip_gap <= 2.0 * kEpsilon);
+  WARN("rounds per cycle: boundary " << mean_boundary << ", v/|v| " << mean_kelley << "; worst tip gap "
+                                     << worst_tip_gap);
+}
