@@ -2,6 +2,7 @@
 #include "vfix/problem/ball_boundary.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 
@@ -22,7 +23,7 @@ constexpr int kMaxNewton = 60;
 }  // namespace
 
 BallBoundary::BallBoundary(int max_vars)
-    : llt_(max_vars), basis_(MatX::Zero(max_vars, max_vars)), yb_(MatX::Zero(max_vars, 3)) {}
+    : llt_(max_vars), basis_(MatX::Zero(max_vars, max_vars)), yb_(MatX::Zero(max_vars, kMaxStack)) {}
 
 bool BallBoundary::factorize(const MatX& H, int n) noexcept {
   held_ = 0;
@@ -60,32 +61,47 @@ void BallBoundary::hold_variable(int j) noexcept {
   add_held();
 }
 
+int BallBoundary::load_map(std::span<const BallTerm> balls, StackMat& M, StackVec& v0) noexcept {
+  // M = BPBᵀ = YᵀY with Y = L⁻¹Bᵀ projected off the held rows (P's square root), the balls'
+  // B stacked; v0 = v + M w, the value without the balls.
+  int K = 0;
+  for (const BallTerm& t : balls) {
+    if (!(t.r > 0.0) || t.k < 1 || t.k > 3 || t.B == nullptr || K + t.k > kMaxStack) return -1;
+    for (int i = 0; i < t.k; ++i, ++K) {
+      auto y = yb_.col(K).head(n_);
+      for (int j = 0; j < n_; ++j) y[j] = (*t.B)(i, j);
+      llt_.matrixL().solveInPlace(y);
+      scale_[K] = y.squaredNorm();
+      off_held(y);
+    }
+  }
+  M.setZero(K, K);
+  StackVec v(K), w(K);
+  for (int i = 0, row = 0; i < static_cast<int>(balls.size()); ++i)
+    for (int j = 0; j < balls[i].k; ++j, ++row) v[row] = balls[i].v[j], w[row] = balls[i].w[j];
+  for (int i = 0; i < K; ++i)
+    for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = yb_.col(i).head(n_).dot(yb_.col(j).head(n_));
+  v0 = v + M * w;
+  return K;
+}
+
 bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const Vec3& w, double r,
                                   Vec3& v_star) noexcept {
-  if (!factorized_ || !(r > 0.0) || k < 1 || k > 3) return false;
-  // M = BPBᵀ = YᵀY with Y = L⁻¹Bᵀ projected off the held rows (P's square root).
-  double scale = 0.0;  // the largest eigenvalue M could have with no row held
-  for (int i = 0; i < k; ++i) {
-    auto y = yb_.col(i).head(n_);
-    for (int j = 0; j < n_; ++j) y[j] = B(i, j);
-    llt_.matrixL().solveInPlace(y);
-    scale += y.squaredNorm();
-    off_held(y);
-  }
-  Mat3 M = Mat3::Zero();
-  Vec3 vk = Vec3::Zero(), wk = Vec3::Zero();
-  for (int i = 0; i < k; ++i) {
-    vk[i] = v[i];
-    wk[i] = w[i];
-    for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = yb_.col(i).head(n_).dot(yb_.col(j).head(n_));
-  }
-  const Vec3 v0 = vk + M * wk;
+  const BallTerm ball{.B = &B, .k = k, .v = v, .w = w, .r = r};
+  StackMat M;
+  StackVec v0;
+  if (!factorized_ || load_map(std::span(&ball, 1), M, v0) < 0) return false;
   if (!(v0.norm() > r)) return false;
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(M);
+  Mat3 M3 = Mat3::Zero();
+  Vec3 z3 = Vec3::Zero();
+  M3.topLeftCorner(k, k) = M;
+  z3.head(k) = v0;
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(M3);
   if (eig.info() != Eigen::Success) return false;
   Vec3 mu = eig.eigenvalues().cwiseMax(0.0);
-  const Vec3 z = eig.eigenvectors().transpose() * v0;
-  double unreachable = 0.0;  // ‖v‖² no σ can remove
+  const Vec3 z = eig.eigenvectors().transpose() * z3;
+  const double scale = scale_.head(k).sum();  // the largest eigenvalue M could have, none held
+  double unreachable = 0.0;                    // ‖v‖² no σ can remove
   for (int i = 0; i < 3; ++i) {
     if (mu[i] > kNullEigenvalue * scale) continue;
     mu[i] = 0.0;
@@ -112,8 +128,60 @@ bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const
   }
   for (int i = 0; i < 3; ++i) t[i] = 1.0 / (1.0 + sigma * mu[i]);
   v_star = eig.eigenvectors() * z.cwiseProduct(t);
-  sigma_ = sigma;
+  sigma_[0] = sigma;
   return v_star.allFinite() && std::isfinite(sigma);
+}
+
+bool BallBoundary::boundary_points(std::span<const BallTerm> balls, std::span<Vec3> v_star) noexcept {
+  if (balls.size() == 1 && !v_star.empty())
+    return boundary_point(*balls[0].B, balls[0].k, balls[0].v, balls[0].w, balls[0].r, v_star[0]);
+  const int m = static_cast<int>(balls.size());
+  StackMat M;
+  StackVec v0;
+  if (!factorized_ || m < 1 || m > kMaxBalls || static_cast<int>(v_star.size()) < m) return false;
+  const int K = load_map(balls, M, v0);
+  if (K < 0) return false;
+  // Newton on F_i(σ) = 1/‖v_i(σ)‖ − 1/r_i over the balls with σ_i > 0 or outside, where
+  // (I + MS)v = v0, S = diag(σ_i I): ∂v/∂σ_j = −(I + MS)⁻¹M E_j v, E_j selecting ball j.
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBalls, 1> sigma = decltype(sigma)::Zero(m), F(m), step(m);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBalls, kMaxBalls> J(m, m);
+  int first[kMaxBalls + 1] = {0};
+  for (int i = 0; i < m; ++i) first[i + 1] = first[i] + balls[i].k;
+  StackVec v(K), Ejv(K);
+  for (int it = 0; it < kMaxNewton; ++it) {
+    StackMat A = StackMat::Identity(K, K);
+    for (int j = 0; j < m; ++j) A.middleCols(first[j], balls[j].k) += sigma[j] * M.middleCols(first[j], balls[j].k);
+    const Eigen::PartialPivLU<StackMat> lu(A);
+    v = lu.solve(v0);
+    bool done = true;
+    for (int i = 0; i < m; ++i) {
+      const double nv = v.segment(first[i], balls[i].k).norm(), r = balls[i].r;
+      const double off = (nv - r) / (kRootUlps * std::numeric_limits<double>::epsilon() * r);
+      done = done && (sigma[i] > 0.0 ? std::abs(off) <= 1.0 : off <= 1.0);
+      F[i] = (sigma[i] > 0.0 || nv > r) ? 1.0 / nv - 1.0 / r : 0.0;
+    }
+    if (done) break;
+    for (int j = 0; j < m; ++j) {
+      Ejv.setZero();
+      Ejv.segment(first[j], balls[j].k) = v.segment(first[j], balls[j].k);
+      const StackVec t = lu.solve(M * Ejv);
+      for (int i = 0; i < m; ++i) {
+        const double nv = v.segment(first[i], balls[i].k).norm();
+        J(i, j) = F[i] == 0.0 ? (i == j ? 1.0 : 0.0)
+                              : v.segment(first[i], balls[i].k).dot(t.segment(first[i], balls[i].k)) / (nv * nv * nv);
+      }
+    }
+    step = J.partialPivLu().solve(-F);
+    if (!step.allFinite()) return false;
+    sigma = (sigma + step).cwiseMax(0.0);
+    if (it + 1 == kMaxNewton) return false;
+  }
+  for (int i = 0; i < m; ++i) {
+    v_star[i].setZero();
+    v_star[i].head(balls[i].k) = v.segment(first[i], balls[i].k);
+    sigma_[i] = sigma[i];
+  }
+  return v.allFinite();
 }
 
 }  // namespace vfix

@@ -1,6 +1,8 @@
 // The cut loop (docs/cycle.md, "Lazy rows and cutting planes").
 #include "cut_loop.hpp"
 
+#include <algorithm>
+
 namespace vfix::detail {
 
 CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& config, int max_rows, int dof)
@@ -21,6 +23,7 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   for (int round = 0;; ++round) {
     if (r->status == QpStatus::infeasible) return LoopOutcome::infeasible;
     if (r->status != QpStatus::solved) return LoopOutcome::failure;
+    chosen_ = -1;  // the joint boundary of this solve: not yet
     const int added = rows_->separate(pb, r->x, this);
     if (added < 0) return LoopOutcome::rows_exhausted;
     if (added == 0) return LoopOutcome::solved;
@@ -32,30 +35,86 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   }
 }
 
+void CutLoop::hold_active(std::span<const int> balls, std::span<Vec3> w) noexcept {
+  // The last solve's active rows are held, but for the cuts of `balls`: their multipliers λⱼ
+  // and directions dⱼ give w = Σ λⱼdⱼ per ball (the value without the ball is v + M w).
+  const QpResult& r = solver_->result();
+  ball_.release();
+  for (Vec3& wi : w) wi.setZero();
+  for (std::size_t i = 0; i < r.active.size(); ++i) {
+    const ActiveConstraint& a = r.active[i];
+    if (a.kind == ConstraintKind::equality) {
+      ball_.hold(pb_->E.row(a.index));
+      continue;
+    }
+    if (a.kind != ConstraintKind::inequality) {
+      ball_.hold_variable(a.index);
+      continue;
+    }
+    const RowTag& t = rows_->tag(a.index);
+    const auto in = std::find(balls.begin(), balls.end(), t.block);
+    if (in != balls.end() && t.kind == RowKind::outer && t.facet < 0)
+      w[static_cast<std::size_t>(in - balls.begin())] += r.multipliers[static_cast<Eigen::Index>(i)] * t.dir;
+    else
+      ball_.hold(pb_->A.row(a.index));
+  }
+}
+
+int CutLoop::balls_on_boundary(std::span<int> balls) const noexcept {
+  // The cut blocks outside their ball or held on a cut: the ones active at the joint minimum.
+  const CycleBlocks& blocks = rows_->blocks();
+  const QpResult& r = solver_->result();
+  int count = 0;
+  for (int b : blocks.hard()) {
+    const BlockPlan& p = blocks.plan_of(b);
+    if (p.form != BlockForm::cuts) continue;
+    bool on = norm_k(blocks.value(b, r.x), blocks.block(b).dim) > p.r_eff;
+    for (const ActiveConstraint& a : r.active)
+      on = on || (a.kind == ConstraintKind::inequality && rows_->tag(a.index).block == b &&
+                  rows_->tag(a.index).kind == RowKind::outer);
+    if (!on) continue;
+    if (count == static_cast<int>(balls.size())) return -1;
+    balls[static_cast<std::size_t>(count++)] = b;
+  }
+  return count;
+}
+
+void CutLoop::solve_joint() noexcept {
+  chosen_ = 0;
+  std::array<int, BallBoundary::kMaxBalls> balls{};
+  const int count = balls_on_boundary(balls);
+  if (count < 2) return;  // one ball: choose() solves it alone
+  const auto on = std::span(balls).first(static_cast<std::size_t>(count));
+  std::array<Vec3, BallBoundary::kMaxBalls> w{}, v_star{};
+  hold_active(on, std::span(w).first(on.size()));
+  std::array<BallTerm, BallBoundary::kMaxBalls> terms{};
+  const CycleBlocks& blocks = rows_->blocks();
+  for (int i = 0; i < count; ++i) {
+    const ConstraintBlock& blk = blocks.block(balls[i]);
+    terms[i] = BallTerm{.B = &blk.B, .k = blk.dim, .v = blocks.value(balls[i], solver_->result().x), .w = w[i],
+                        .r = blocks.plan_of(balls[i]).r_eff};
+  }
+  if (!ball_.boundary_points(std::span(terms).first(on.size()), v_star)) return;
+  for (int i = 0; i < count; ++i) {
+    if (!(v_star[i].norm() > 0.0)) continue;
+    chosen_block_[static_cast<std::size_t>(chosen_)] = balls[i];
+    chosen_dir_[static_cast<std::size_t>(chosen_++)] = v_star[i] / v_star[i].norm();
+  }
+}
+
 bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
   if (!config_->exact_boundary_cuts || !pb_) return false;
   if (hessian_ == Hessian::unknown)
     hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
   if (hessian_ != Hessian::factorized) return false;
-  // The last solve's KKT point: its active rows but b's own cuts are held, and b's cuts
-  // (multipliers λⱼ, directions dⱼ) give the value without the ball, v + M Σ λⱼdⱼ.
-  const QpResult& r = solver_->result();
-  ball_.release();
-  Vec3 w = Vec3::Zero();
-  for (std::size_t i = 0; i < r.active.size(); ++i) {
-    const ActiveConstraint& a = r.active[i];
-    if (a.kind == ConstraintKind::inequality) {
-      const RowTag& t = rows_->tag(a.index);
-      if (t.block == b && t.kind == RowKind::outer && t.facet < 0)
-        w += r.multipliers[static_cast<Eigen::Index>(i)] * t.dir;
-      else
-        ball_.hold(pb_->A.row(a.index));
-    } else if (a.kind == ConstraintKind::equality) {
-      ball_.hold(pb_->E.row(a.index));
-    } else {
-      ball_.hold_variable(a.index);
-    }
+  if (chosen_ < 0) solve_joint();
+  for (int i = 0; i < chosen_; ++i) {
+    if (chosen_block_[static_cast<std::size_t>(i)] != b) continue;
+    dir = chosen_dir_[static_cast<std::size_t>(i)];
+    return true;
   }
+  Vec3 w;
+  hold_active(std::span(&b, 1), std::span(&w, 1));
   const ConstraintBlock& blk = rows_->blocks().block(b);
   Vec3 point;
   if (!ball_.boundary_point(blk.B, blk.dim, v, w, rows_->blocks().plan_of(b).r_eff, point)) return false;

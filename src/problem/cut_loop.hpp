@@ -1,6 +1,8 @@
 #pragma once
 // The cut loop: solve, separate, resume until no row is violated (lazy facet rows and exact
 // cutting planes alike), private to the problem layer.
+#include <array>
+#include <span>
 #include <vector>
 
 #include "row_generator.hpp"
@@ -25,8 +27,15 @@ class CutLoop final : private CutDirection {
 
  private:
   /// A ball's cut at the QP's minimum on it, the last solve's other active rows held
-  /// (CycleConfig::exact_boundary_cuts).
+  /// (CycleConfig::exact_boundary_cuts): jointly with the other balls on their boundary.
   bool choose(int b, const Vec3& v, Vec3& dir) noexcept override;
+  /// Holds the last solve's active rows in ball_ but the cuts of `balls`; w: their Σ λⱼdⱼ.
+  void hold_active(std::span<const int> balls, std::span<Vec3> w) noexcept;
+  /// The cut blocks outside their ball or on an active cut at the last solve, into `balls`;
+  /// their count, −1 when more than balls.size().
+  int balls_on_boundary(std::span<int> balls) const noexcept;
+  /// The joint boundary point of two or more balls on their boundary: the chosen_ directions.
+  void solve_joint() noexcept;
 
   enum class Hessian { unknown, factorized, failed };
 
@@ -37,6 +46,9 @@ class CutLoop final : private CutDirection {
   BallBoundary ball_;
   const QpProblem* pb_ = nullptr;  // the problem of the current run
   Hessian hessian_ = Hessian::unknown;
+  int chosen_ = -1;  // directions found by solve_joint for the last solve (−1: not yet)
+  std::array<int, BallBoundary::kMaxBalls> chosen_block_{};
+  std::array<Vec3, BallBoundary::kMaxBalls> chosen_dir_{};
 };
 
 }  // namespace vfix::detail

@@ -61,10 +61,13 @@ TEST_CASE("exact mode holds a dot under tremor in few rounds with boundary cuts"
   const double mean_kelley = static_cast<double>(rounds_kelley) / ok;
   INFO("rounds per cycle: boundary " << mean_boundary << ", v/|v| " << mean_kelley << "; worst tip gap "
                                      << worst_tip_gap);
-  CHECK(mean_boundary <= 2.0);
-  CHECK(mean_kelley >= 3.0 * mean_boundary);
-  // Both tips lie within the cut tolerance of the same ball (radius ε from the dot's centre).
-  CHECK(worst_tip_gap <= 2.0 * kEpsilon);
-  WARN("rounds per cycle: boundary " << mean_boundary << ", v/|v| " << mean_kelley << "; worst tip gap "
-                                     << worst_tip_gap);
+  // Both balls (dot, port) violated at once are each cut holding the other's last cut: a few
+  // rounds where the tangent cuts converge linearly.
+  CHECK(mean_boundary <= 3.5);
+  CHECK(mean_kelley >= 4.0 * mean_boundary);
+  // Cuts at v/‖v‖ stop at ‖v‖ ≤ r(1 + τ): a cut θ off the optimum lets v slide ≈ θr along it
+  // with ‖v‖ = r/cos θ: the tips may differ by r·√(2τ) per ball, the port's reaching the tip
+  // through the lever of the shaft (a factor of up to 10 here).
+  const double tau = cfg.exact_tolerance;
+  CHECK(worst_tip_gap <= (kEpsilon + 1e-5) * std::sqrt(2.0 * tau) * 10.0);
 }

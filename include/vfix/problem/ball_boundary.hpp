@@ -15,13 +15,27 @@
 /// Real-time: storage sized at construction; nothing allocates or throws after it.
 
 #include <Eigen/Cholesky>
+#include <span>
 
 #include "vfix/core/types.hpp"
 
 namespace vfix {
 
+/// One ball of BallBoundary::boundary_points: ‖a + Bx‖ ≤ r, seen at a KKT point of the
+/// problem with the held rows and cuts dⱼᵀv ≤ r of the balls (multipliers λⱼ).
+struct BallTerm {
+  const Matrix3X* B = nullptr;  ///< the block's k×n map (leading k rows, n columns)
+  int k = 3;                    ///< the ball's dimension, 1…3
+  Vec3 v = Vec3::Zero();        ///< a + Bx at that point (zero beyond k)
+  Vec3 w = Vec3::Zero();        ///< Σ λⱼdⱼ over its active cuts (zero when none)
+  double r = 0.0;               ///< radius (> 0) [units of v]
+};
+
 class BallBoundary {
  public:
+  /// Balls of one boundary_points call at most.
+  static constexpr int kMaxBalls = 3;
+
   /// Setup (allocates): room for up to max_vars variables (and as many held rows).
   explicit BallBoundary(int max_vars);
 
@@ -51,10 +65,22 @@ class BallBoundary {
   ///         active with these rows held), or the rows leave the ball out of reach.
   bool boundary_point(const Matrix3X& B, int k, const Vec3& v, const Vec3& w, double r, Vec3& v_star) noexcept;
 
-  /// σ of the last boundary_point (the ball's multiplier scaled: Hx + g + Cᵀν + σBᵀv* = 0).
-  double sigma() const noexcept { return sigma_; }
+  /// The joint minimum of several balls (at most kMaxBalls) with the held rows: v*_i on ball
+  /// i's boundary where its multiplier σ_i > 0, inside it where σ_i = 0 (complementarity);
+  /// coupled secular equations solved by Newton on σ. false: no solution found (as above,
+  /// or Newton did not converge). One ball: boundary_point.
+  bool boundary_points(std::span<const BallTerm> balls, std::span<Vec3> v_star) noexcept;
+
+  /// σ_i of the last solve (ball i's multiplier scaled: Hx + g + Cᵀν + Σ σ_i B_iᵀv*_i = 0).
+  double sigma(int i = 0) const noexcept { return sigma_[i]; }
 
  private:
+  static constexpr int kMaxStack = 3 * kMaxBalls;
+  using StackMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStack, kMaxStack>;
+  using StackVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStack, 1>;
+  /// M and v0 of the balls stacked; their dimension K, −1 on a bad ball.
+  int load_map(std::span<const BallTerm> balls, StackMat& M, StackVec& v0) noexcept;
+
   void add_held() noexcept;
   /// y minus its part in the span of the held basis.
   template <class Column>
@@ -62,11 +88,12 @@ class BallBoundary {
 
   Eigen::LLT<MatX> llt_;
   MatX basis_;  // orthonormal basis of L⁻¹Cᵀ, leading n×held_
-  MatX yb_;     // L⁻¹Bᵀ projected off the held basis, n×3
+  MatX yb_;     // L⁻¹Bᵀ projected off the held basis, n × kMaxStack
   int n_ = 0;
   int held_ = 0;
   bool factorized_ = false;
-  double sigma_ = 0.0;
+  double sigma_[kMaxBalls] = {0.0, 0.0, 0.0};
+  Eigen::Matrix<double, kMaxStack, 1> scale_;  // per stacked row: ‖L⁻¹bᵢ‖² before projection
 };
 
 }  // namespace vfix
