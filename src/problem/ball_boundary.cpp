@@ -23,10 +23,12 @@ constexpr int kMaxNewton = 60;
 }  // namespace
 
 BallBoundary::BallBoundary(int max_vars)
-    : llt_(max_vars), basis_(MatX::Zero(max_vars, max_vars)), yb_(MatX::Zero(max_vars, kMaxStack)) {}
+    : llt_(max_vars), basis_(MatX::Zero(max_vars, max_vars)), yb_(MatX::Zero(max_vars, kMaxStack)),
+      force_(VecX::Zero(max_vars)) {}
 
 bool BallBoundary::factorize(const MatX& H, int n) noexcept {
   held_ = 0;
+  force_.setZero();
   n_ = n;
   factorized_ = false;
   if (n <= 0 || n > basis_.rows()) return false;
@@ -82,6 +84,14 @@ int BallBoundary::load_map(std::span<const BallTerm> balls, StackMat& M, StackVe
   for (int i = 0; i < K; ++i)
     for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = yb_.col(i).head(n_).dot(yb_.col(j).head(n_));
   v0 = v + M * w;
+  // The released rows' force: v0 += B P f = Yᵀ (L⁻¹f projected off the held rows).
+  auto f = force_.head(n_);
+  if (f.squaredNorm() > 0.0) {
+    llt_.matrixL().solveInPlace(f);
+    off_held(f);
+    for (int i = 0; i < K; ++i) v0[i] += yb_.col(i).head(n_).dot(f);
+    f.setZero();
+  }
   return K;
 }
 

@@ -35,28 +35,31 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   }
 }
 
-void CutLoop::hold_active(std::span<const int> balls, std::span<Vec3> w) noexcept {
+void CutLoop::hold_active(std::span<const int> balls, std::span<Vec3> w, bool hold_bounds) noexcept {
   // The last solve's active rows are held, but for the cuts of `balls`: their multipliers λⱼ
-  // and directions dⱼ give w = Σ λⱼdⱼ per ball (the value without the ball is v + M w).
+  // and directions dⱼ give w = Σ λⱼdⱼ per ball (the value without the ball is v + M w). Bounds
+  // not held are released with their multipliers (upper: +eⱼ, lower: −eⱼ).
   const QpResult& r = solver_->result();
-  ball_.release();
+  ball_.release_all();
   for (Vec3& wi : w) wi.setZero();
   for (std::size_t i = 0; i < r.active.size(); ++i) {
     const ActiveConstraint& a = r.active[i];
+    const double mu = r.multipliers[static_cast<Eigen::Index>(i)];
     if (a.kind == ConstraintKind::equality) {
       ball_.hold(pb_->E.row(a.index));
-      continue;
+    } else if (a.kind != ConstraintKind::inequality) {
+      if (hold_bounds)
+        ball_.hold_variable(a.index);
+      else
+        ball_.release_variable(a.index, a.kind == ConstraintKind::upper_bound ? mu : -mu);
+    } else {
+      const RowTag& t = rows_->tag(a.index);
+      const auto in = std::find(balls.begin(), balls.end(), t.block);
+      if (in != balls.end() && t.kind == RowKind::outer && t.facet < 0)
+        w[static_cast<std::size_t>(in - balls.begin())] += mu * t.dir;
+      else
+        ball_.hold(pb_->A.row(a.index));
     }
-    if (a.kind != ConstraintKind::inequality) {
-      ball_.hold_variable(a.index);
-      continue;
-    }
-    const RowTag& t = rows_->tag(a.index);
-    const auto in = std::find(balls.begin(), balls.end(), t.block);
-    if (in != balls.end() && t.kind == RowKind::outer && t.facet < 0)
-      w[static_cast<std::size_t>(in - balls.begin())] += r.multipliers[static_cast<Eigen::Index>(i)] * t.dir;
-    else
-      ball_.hold(pb_->A.row(a.index));
   }
 }
 
@@ -86,15 +89,20 @@ void CutLoop::solve_joint() noexcept {
   if (count < 2) return;  // one ball: choose() solves it alone
   const auto on = std::span(balls).first(static_cast<std::size_t>(count));
   std::array<Vec3, BallBoundary::kMaxBalls> w{}, v_star{};
-  hold_active(on, std::span(w).first(on.size()));
   std::array<BallTerm, BallBoundary::kMaxBalls> terms{};
   const CycleBlocks& blocks = rows_->blocks();
-  for (int i = 0; i < count; ++i) {
-    const ConstraintBlock& blk = blocks.block(balls[i]);
-    terms[i] = BallTerm{.B = &blk.B, .k = blk.dim, .v = blocks.value(balls[i], solver_->result().x), .w = w[i],
-                        .r = blocks.plan_of(balls[i]).r_eff};
+  bool found = false;
+  for (bool hold_bounds : {true, false}) {  // bounds held may leave the balls out of reach
+    if (found) break;
+    hold_active(on, std::span(w).first(on.size()), hold_bounds);
+    for (int i = 0; i < count; ++i) {
+      const ConstraintBlock& blk = blocks.block(balls[i]);
+      terms[i] = BallTerm{.B = &blk.B, .k = blk.dim, .v = blocks.value(balls[i], solver_->result().x), .w = w[i],
+                          .r = blocks.plan_of(balls[i]).r_eff};
+    }
+    found = ball_.boundary_points(std::span(terms).first(on.size()), v_star);
   }
-  if (!ball_.boundary_points(std::span(terms).first(on.size()), v_star)) return;
+  if (!found) return;
   for (int i = 0; i < count; ++i) {
     if (!(v_star[i].norm() > 0.0)) continue;
     chosen_block_[static_cast<std::size_t>(chosen_)] = balls[i];
@@ -113,13 +121,15 @@ bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
     dir = chosen_dir_[static_cast<std::size_t>(i)];
     return true;
   }
-  Vec3 w;
-  hold_active(std::span(&b, 1), std::span(&w, 1));
   const ConstraintBlock& blk = rows_->blocks().block(b);
-  Vec3 point;
-  if (!ball_.boundary_point(blk.B, blk.dim, v, w, rows_->blocks().plan_of(b).r_eff, point)) return false;
-  dir = point / point.norm();
-  return true;
+  for (bool hold_bounds : {true, false}) {  // bounds held may leave the ball out of reach
+    Vec3 w, point;
+    hold_active(std::span(&b, 1), std::span(&w, 1), hold_bounds);
+    if (!ball_.boundary_point(blk.B, blk.dim, v, w, rows_->blocks().plan_of(b).r_eff, point)) continue;
+    dir = point / point.norm();
+    return true;
+  }
+  return false;
 }
 
 }  // namespace vfix::detail

@@ -29,8 +29,9 @@ class CutLoop final : private CutDirection {
   /// A ball's cut at the QP's minimum on it, the last solve's other active rows held
   /// (CycleConfig::exact_boundary_cuts): jointly with the other balls on their boundary.
   bool choose(int b, const Vec3& v, Vec3& dir) noexcept override;
-  /// Holds the last solve's active rows in ball_ but the cuts of `balls`; w: their Σ λⱼdⱼ.
-  void hold_active(std::span<const int> balls, std::span<Vec3> w) noexcept;
+  /// Holds the last solve's active rows in ball_ but the cuts of `balls` (w: their Σ λⱼdⱼ)
+  /// and, unless hold_bounds, the active bounds (released with their multipliers).
+  void hold_active(std::span<const int> balls, std::span<Vec3> w, bool hold_bounds) noexcept;
   /// The cut blocks outside their ball or on an active cut at the last solve, into `balls`;
   /// their count, −1 when more than balls.size().
   int balls_on_boundary(std::span<int> balls) const noexcept;

@@ -10,7 +10,8 @@
 /// value without the ball. ‖v(σ)‖ = r is a 1-D secular equation, as in a trust-region
 /// subproblem; 1/‖v(σ)‖ is concave in σ, so Newton from σ = 0 increases monotonically to the
 /// root (Moré & Sorensen 1983). v₀ comes from any KKT point of the problem with the ball
-/// replaced by cuts dⱼᵀv ≤ r (multipliers λⱼ): v₀ = v + M Σ λⱼdⱼ.
+/// replaced by cuts dⱼᵀv ≤ r (multipliers λⱼ): v₀ = v + M Σ λⱼdⱼ, plus BP·μc for each active
+/// row of that point that is released rather than held (multiplier μ, normal c).
 ///
 /// Real-time: storage sized at construction; nothing allocates or throws after it.
 
@@ -53,8 +54,22 @@ class BallBoundary {
   }
   /// Holds the bound on variable j (xⱼ = const). Real-time.
   void hold_variable(int j) noexcept;
-  /// Forgets the held rows, keeps the factorization of H. Real-time.
-  void release() noexcept { held_ = 0; }
+  /// An active row of the KKT point that is not held: its force μc (μ its multiplier, c its
+  /// normal as the stationarity Hx + g + Σ μc = 0 has it) shifts the value without the balls
+  /// by BP·μc. Real-time.
+  template <class Normal>
+  void release(const Normal& c, double mu) noexcept {
+    for (int i = 0; i < n_; ++i) force_[i] += mu * c[i];
+  }
+  /// release() for the bound on variable j, normal sign·eⱼ.
+  void release_variable(int j, double sign_mu) noexcept {
+    if (j >= 0 && j < n_) force_[j] += sign_mu;
+  }
+  /// Forgets the held and released rows, keeps the factorization of H. Real-time.
+  void release_all() noexcept {
+    held_ = 0;
+    force_.setZero();
+  }
 
   /// The boundary point v* (‖v*‖ = r, in R^k, zero beyond k) of the problem with the held rows.
   /// @param B  the block's k×n map (leading k rows and n columns used)
@@ -89,6 +104,7 @@ class BallBoundary {
   Eigen::LLT<MatX> llt_;
   MatX basis_;  // orthonormal basis of L⁻¹Cᵀ, leading n×held_
   MatX yb_;     // L⁻¹Bᵀ projected off the held basis, n × kMaxStack
+  VecX force_;  // Σ μc of the released rows
   int n_ = 0;
   int held_ = 0;
   bool factorized_ = false;
