@@ -54,6 +54,12 @@ std::vector<Scenario> scenarios(SolveMode mode, std::mt19937_64& rng) {
     }
     out.push_back(std::move(sc));
   }
+  {  // the hold: a 5 µm dot at the tip pushed in a new direction every cycle (boundary cuts)
+    Scenario sc{"dot hold", retinal, {}, cfg, q_nom, 3e-5, 0.0};
+    sc.fixtures.push_back(std::make_unique<DotFixture>(s.tip, 5e-6));
+    sc.fixtures.push_back(std::make_unique<PortRcmFixture>(s.tip - 0.01 * s.axis, 1e-5));
+    out.push_back(std::move(sc));
+  }
   {  // recovery: the tip starts 2 mm outside a dot (bounds-only recovery stage every cycle)
     Scenario sc{"recovery", retinal, {}, cfg, q_nom, 1e-6, 0.0};
     sc.fixtures.push_back(std::make_unique<DotFixture>(s.tip + Vec3(0.002, 0.0, 0.001), 1e-6));
@@ -87,7 +93,7 @@ TEST_CASE("the cycle does not allocate after setup (linear and exact mode)", "[p
     WARN("allocation counting disabled in this build (sanitizers): skipped");
     return;
   }
-  const int cycles = vfix::test::count(12500);  // 5 scenarios × 2 modes: 1.25·10⁵ cycles
+  const int cycles = vfix::test::count(12500);  // 6 scenarios × 2 modes: 1.5·10⁵ cycles
   for (SolveMode mode : {SolveMode::linear, SolveMode::exact}) {
     std::mt19937_64 rng(vfix::test::seed() + 40);
     auto list = scenarios(mode, rng);
