@@ -5,8 +5,16 @@
 
 namespace vfix::detail {
 
+namespace {
+
+/// A ball's next boundary cut must find it at most this fraction of its last excess outside.
+constexpr double kBoundaryProgress = 0.1;
+
+}  // namespace
+
 CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& config, int max_rows, int dof)
-    : rows_(&rows), solver_(&solver), config_(&config), ball_(dof) {
+    : rows_(&rows), solver_(&solver), config_(&config), ball_(dof),
+      excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf) {
   warm_.reserve(static_cast<std::size_t>(max_rows + 2 * dof));
 }
 
@@ -14,6 +22,7 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   rows_->begin(pb);
   pb_ = &pb;
   hessian_ = Hessian::unknown;  // H is the same in every round of this run: factorized once
+  std::fill(excess_.begin(), excess_.end(), kInf);
   warm_.clear();
   if (use_memory && config_->warm_start) rows_->add_remembered(pb, warm_);
   if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
@@ -112,6 +121,12 @@ void CutLoop::solve_joint() noexcept {
 
 bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
   if (!config_->exact_boundary_cuts || !pb_) return false;
+  // A boundary cut that did not bring the ball's excess down tenfold (its active set was not
+  // the one held) gives way to cuts at v/‖v‖ in this run, which always progress.
+  double& last = excess_[static_cast<std::size_t>(b)];
+  const double excess = norm_k(v, rows_->blocks().block(b).dim) / rows_->blocks().plan_of(b).r_eff - 1.0;
+  if (!(excess < kBoundaryProgress * last)) return false;
+  last = excess;
   if (hessian_ == Hessian::unknown)
     hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
   if (hessian_ != Hessian::factorized) return false;
