@@ -122,8 +122,9 @@ void demo_section(const std::string& root) {
 InputLaw tremor_about(const Task& task, double rms, double dt) {
   return [&task, rms, dt](int k, const Vec3& tip) {
     const double t = k * dt, w = 2.0 * M_PI;
-    const Vec3 wave(std::sin(w * 10.0 * t) + std::sin(w * 8.3 * t + 1.0), std::sin(w * 11.1 * t + 2.0) +
-                    std::sin(w * 9.2 * t + 0.5), std::sin(w * 12.0 * t + 4.0) + std::sin(w * 8.8 * t + 3.0));
+    const Vec3 wave(std::sin(w * 10.0 * t) + std::sin(w * 8.3 * t + 1.0),
+                    std::sin(w * 11.1 * t + 2.0) + std::sin(w * 9.2 * t + 0.5),
+                    std::sin(w * 12.0 * t + 4.0) + std::sin(w * 8.8 * t + 3.0));
     return Vec3(task.tip0 + rms * wave - tip);  // each sum of two sines has RMS 1
   };
 }

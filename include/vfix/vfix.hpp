@@ -30,6 +30,7 @@
 #include "vfix/solvers/qp_json.hpp"
 #include "vfix/solvers/qp_result.hpp"
 #include "vfix/problem/allowance.hpp"
+#include "vfix/problem/ball_boundary.hpp"
 #include "vfix/problem/cycle_solver.hpp"
 #include "vfix/problem/frames.hpp"
 #include "vfix/problem/tool_probe.hpp"

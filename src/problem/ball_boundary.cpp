@@ -23,7 +23,9 @@ constexpr int kMaxNewton = 60;
 }  // namespace
 
 BallBoundary::BallBoundary(int max_vars)
-    : llt_(max_vars), basis_(MatX::Zero(max_vars, max_vars)), yb_(MatX::Zero(max_vars, kMaxStack)),
+    : llt_(max_vars),
+      basis_(MatX::Zero(max_vars, max_vars)),
+      yb_(MatX::Zero(max_vars, kMaxStack)),
       force_(VecX::Zero(max_vars)) {}
 
 bool BallBoundary::factorize(const MatX& H, int n) noexcept {
@@ -111,7 +113,7 @@ bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const
   Vec3 mu = eig.eigenvalues().cwiseMax(0.0);
   const Vec3 z = eig.eigenvectors().transpose() * z3;
   const double scale = scale_.head(k).sum();  // the largest eigenvalue M could have, none held
-  double unreachable = 0.0;                    // ‖v‖² no σ can remove
+  double unreachable = 0.0;                   // ‖v‖² no σ can remove
   for (int i = 0; i < 3; ++i) {
     if (mu[i] > kNullEigenvalue * scale) continue;
     mu[i] = 0.0;

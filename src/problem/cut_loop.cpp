@@ -13,7 +13,10 @@ constexpr double kBoundaryProgress = 0.1;
 }  // namespace
 
 CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& config, int max_rows, int dof)
-    : rows_(&rows), solver_(&solver), config_(&config), ball_(dof),
+    : rows_(&rows),
+      solver_(&solver),
+      config_(&config),
+      ball_(dof),
       excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf) {
   warm_.reserve(static_cast<std::size_t>(max_rows + 2 * dof));
 }
@@ -106,7 +109,10 @@ void CutLoop::solve_joint() noexcept {
     hold_active(on, std::span(w).first(on.size()), hold_bounds);
     for (int i = 0; i < count; ++i) {
       const ConstraintBlock& blk = blocks.block(balls[i]);
-      terms[i] = BallTerm{.B = &blk.B, .k = blk.dim, .v = blocks.value(balls[i], solver_->result().x), .w = w[i],
+      terms[i] = BallTerm{.B = &blk.B,
+                          .k = blk.dim,
+                          .v = blocks.value(balls[i], solver_->result().x),
+                          .w = w[i],
                           .r = blocks.plan_of(balls[i]).r_eff};
     }
     found = ball_.boundary_points(std::span(terms).first(on.size()), v_star);
@@ -127,8 +133,7 @@ bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
   const double excess = norm_k(v, rows_->blocks().block(b).dim) / rows_->blocks().plan_of(b).r_eff - 1.0;
   if (!(excess < kBoundaryProgress * last)) return false;
   last = excess;
-  if (hessian_ == Hessian::unknown)
-    hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
+  if (hessian_ == Hessian::unknown) hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
   if (hessian_ != Hessian::factorized) return false;
   if (chosen_ < 0) solve_joint();
   for (int i = 0; i < chosen_; ++i) {

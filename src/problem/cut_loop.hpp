@@ -48,7 +48,7 @@ class CutLoop final : private CutDirection {
   const QpProblem* pb_ = nullptr;  // the problem of the current run
   Hessian hessian_ = Hessian::unknown;
   std::vector<double> excess_;  // per block: ‖v‖/r − 1 at its last boundary cut of this run
-  int chosen_ = -1;  // directions found by solve_joint for the last solve (−1: not yet)
+  int chosen_ = -1;             // directions found by solve_joint for the last solve (−1: not yet)
   std::array<int, BallBoundary::kMaxBalls> chosen_block_{};
   std::array<Vec3, BallBoundary::kMaxBalls> chosen_dir_{};
 };

@@ -139,7 +139,8 @@ TEST_CASE("BallBoundary finds the KKT point of the ball-constrained QP with rows
   }
 }
 
-TEST_CASE("BallBoundary reports no boundary point when the ball is not active or out of reach", "[problem][ball_boundary]") {
+TEST_CASE("BallBoundary reports no boundary point when the ball is not active or out of reach",
+          "[problem][ball_boundary]") {
   std::mt19937_64 rng(vfix::test::seed() + 72);
   const BallProblem p = random_problem(rng, 0);
   BallBoundary ball = loaded(p, 0);
