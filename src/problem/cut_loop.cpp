@@ -1,15 +1,31 @@
 // The cut loop (docs/cycle.md, "Lazy rows and cutting planes").
 #include "cut_loop.hpp"
 
+#include <algorithm>
+
 namespace vfix::detail {
 
+namespace {
+
+/// A ball's next boundary cut must find it at most this fraction of its last excess outside.
+constexpr double kBoundaryProgress = 0.1;
+
+}  // namespace
+
 CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& config, int max_rows, int dof)
-    : rows_(&rows), solver_(&solver), config_(&config) {
+    : rows_(&rows),
+      solver_(&solver),
+      config_(&config),
+      ball_(dof),
+      excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf) {
   warm_.reserve(static_cast<std::size_t>(max_rows + 2 * dof));
 }
 
 LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleResult& result) noexcept {
   rows_->begin(pb);
+  pb_ = &pb;
+  hessian_ = Hessian::unknown;  // H is the same in every round of this run: factorized once
+  std::fill(excess_.begin(), excess_.end(), kInf);
   warm_.clear();
   if (use_memory && config_->warm_start) rows_->add_remembered(pb, warm_);
   if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
@@ -19,7 +35,8 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   for (int round = 0;; ++round) {
     if (r->status == QpStatus::infeasible) return LoopOutcome::infeasible;
     if (r->status != QpStatus::solved) return LoopOutcome::failure;
-    const int added = rows_->separate(pb, r->x);
+    chosen_ = -1;  // the joint boundary of this solve: not yet
+    const int added = rows_->separate(pb, r->x, this);
     if (added < 0) return LoopOutcome::rows_exhausted;
     if (added == 0) return LoopOutcome::solved;
     if (round >= config_->max_rounds) return LoopOutcome::rows_exhausted;
@@ -28,6 +45,111 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
     log.record(*r, t0);
     ++result.rounds;
   }
+}
+
+void CutLoop::hold_active(std::span<const int> balls, std::span<Vec3> w, bool hold_bounds) noexcept {
+  // The last solve's active rows are held, but for the cuts of `balls`: their multipliers λⱼ
+  // and directions dⱼ give w = Σ λⱼdⱼ per ball (the value without the ball is v + M w). Bounds
+  // not held are released with their multipliers (upper: +eⱼ, lower: −eⱼ).
+  const QpResult& r = solver_->result();
+  ball_.release_all();
+  for (Vec3& wi : w) wi.setZero();
+  for (std::size_t i = 0; i < r.active.size(); ++i) {
+    const ActiveConstraint& a = r.active[i];
+    const double mu = r.multipliers[static_cast<Eigen::Index>(i)];
+    if (a.kind == ConstraintKind::equality) {
+      ball_.hold(pb_->E.row(a.index));
+    } else if (a.kind != ConstraintKind::inequality) {
+      if (hold_bounds)
+        ball_.hold_variable(a.index);
+      else
+        ball_.release_variable(a.index, a.kind == ConstraintKind::upper_bound ? mu : -mu);
+    } else {
+      const RowTag& t = rows_->tag(a.index);
+      const auto in = std::find(balls.begin(), balls.end(), t.block);
+      if (in != balls.end() && t.kind == RowKind::outer && t.facet < 0)
+        w[static_cast<std::size_t>(in - balls.begin())] += mu * t.dir;
+      else
+        ball_.hold(pb_->A.row(a.index));
+    }
+  }
+}
+
+int CutLoop::balls_on_boundary(std::span<int> balls) const noexcept {
+  // The cut blocks outside their ball or held on a cut: the ones active at the joint minimum.
+  const CycleBlocks& blocks = rows_->blocks();
+  const QpResult& r = solver_->result();
+  int count = 0;
+  for (int b : blocks.hard()) {
+    const BlockPlan& p = blocks.plan_of(b);
+    if (p.form != BlockForm::cuts) continue;
+    bool on = norm_k(blocks.value(b, r.x), blocks.block(b).dim) > p.r_eff;
+    for (const ActiveConstraint& a : r.active)
+      on = on || (a.kind == ConstraintKind::inequality && rows_->tag(a.index).block == b &&
+                  rows_->tag(a.index).kind == RowKind::outer);
+    if (!on) continue;
+    if (count == static_cast<int>(balls.size())) return -1;
+    balls[static_cast<std::size_t>(count++)] = b;
+  }
+  return count;
+}
+
+void CutLoop::solve_joint() noexcept {
+  chosen_ = 0;
+  std::array<int, BallBoundary::kMaxBalls> balls{};
+  const int count = balls_on_boundary(balls);
+  if (count < 2) return;  // one ball: choose() solves it alone
+  const auto on = std::span(balls).first(static_cast<std::size_t>(count));
+  std::array<Vec3, BallBoundary::kMaxBalls> w{}, v_star{};
+  std::array<BallTerm, BallBoundary::kMaxBalls> terms{};
+  const CycleBlocks& blocks = rows_->blocks();
+  bool found = false;
+  for (bool hold_bounds : {true, false}) {  // bounds held may leave the balls out of reach
+    if (found) break;
+    hold_active(on, std::span(w).first(on.size()), hold_bounds);
+    for (int i = 0; i < count; ++i) {
+      const ConstraintBlock& blk = blocks.block(balls[i]);
+      terms[i] = BallTerm{.B = &blk.B,
+                          .k = blk.dim,
+                          .v = blocks.value(balls[i], solver_->result().x),
+                          .w = w[i],
+                          .r = blocks.plan_of(balls[i]).r_eff};
+    }
+    found = ball_.boundary_points(std::span(terms).first(on.size()), v_star);
+  }
+  if (!found) return;
+  for (int i = 0; i < count; ++i) {
+    if (!(v_star[i].norm() > 0.0)) continue;
+    chosen_block_[static_cast<std::size_t>(chosen_)] = balls[i];
+    chosen_dir_[static_cast<std::size_t>(chosen_++)] = v_star[i] / v_star[i].norm();
+  }
+}
+
+bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
+  if (!config_->exact_boundary_cuts || !pb_) return false;
+  // A boundary cut that did not bring the ball's excess down tenfold (its active set was not
+  // the one held) gives way to cuts at v/‖v‖ in this run, which always progress.
+  double& last = excess_[static_cast<std::size_t>(b)];
+  const double excess = norm_k(v, rows_->blocks().block(b).dim) / rows_->blocks().plan_of(b).r_eff - 1.0;
+  if (!(excess < kBoundaryProgress * last)) return false;
+  last = excess;
+  if (hessian_ == Hessian::unknown) hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
+  if (hessian_ != Hessian::factorized) return false;
+  if (chosen_ < 0) solve_joint();
+  for (int i = 0; i < chosen_; ++i) {
+    if (chosen_block_[static_cast<std::size_t>(i)] != b) continue;
+    dir = chosen_dir_[static_cast<std::size_t>(i)];
+    return true;
+  }
+  const ConstraintBlock& blk = rows_->blocks().block(b);
+  for (bool hold_bounds : {true, false}) {  // bounds held may leave the ball out of reach
+    Vec3 w, point;
+    hold_active(std::span(&b, 1), std::span(&w, 1), hold_bounds);
+    if (!ball_.boundary_point(blk.B, blk.dim, v, w, rows_->blocks().plan_of(b).r_eff, point)) continue;
+    dir = point / point.norm();
+    return true;
+  }
+  return false;
 }
 
 }  // namespace vfix::detail
