@@ -22,6 +22,21 @@ double facet_gauge(const ConstraintBlock& blk) noexcept {
   return gauge;
 }
 
+/// Turns a planar block into the coordinates its facet set is stated in, v_f = R(α) v: the
+/// rows n_jᵀ v_f ≤ r are the polygon's, and ‖v_f‖ = ‖v‖ for every other use of the block.
+void turn_to_facets(ConstraintBlock& blk) noexcept {
+  const double c = blk.facet_turn[0], s = blk.facet_turn[1];
+  if (blk.dim != 2 || (c == 1.0 && s == 0.0)) return;
+  const double a0 = blk.a[0], a1 = blk.a[1];
+  blk.a[0] = c * a0 - s * a1;
+  blk.a[1] = s * a0 + c * a1;
+  for (int j = 0; j < blk.B.cols(); ++j) {
+    const double b0 = blk.B(0, j), b1 = blk.B(1, j);
+    blk.B(0, j) = c * b0 - s * b1;
+    blk.B(1, j) = s * b0 + c * b1;
+  }
+}
+
 /// The planning slack of a block whose frame moved it by `moved` at q: the motion is forgiven
 /// with the slack (the block must land inside after the step, feed-forward); a strict plan
 /// (slack 0) forgives neither, so a frame too fast to follow is brought back as a violation.
@@ -40,8 +55,9 @@ void check_block(const ConstraintBlock& blk, int dof, const std::string& who) {
 
 }  // namespace
 
-CycleBlocks::CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, const ToolState& s, int dof)
-    : fixtures_(&fixtures), dof_(dof) {
+CycleBlocks::CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, const ToolState& s, int dof,
+                         bool turn_facets)
+    : fixtures_(&fixtures), dof_(dof), turn_facets_(turn_facets) {
   // Facet sets are immutable per fixture, so one linearization learns their sizes for good.
   first_block_.assign(fixtures.size() + 1, 0);
   motion_.assign(fixtures.size(), 0.0);
@@ -94,6 +110,7 @@ bool CycleBlocks::linearize(const ToolState& s, const FrameView& frames) noexcep
     for (int b = b0; b < b0 + count; ++b) {
       ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
       blk.fixture = static_cast<int>(i);
+      if (turn_facets_ && blk.facets) turn_to_facets(blk);
       const int k = blk.dim;
       if (!blk.a.head(k).allFinite() || !blk.B.topRows(k).allFinite() || !std::isfinite(blk.radius) ||
           !std::isfinite(blk.inner))
@@ -153,7 +170,8 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
   bool outside;
   double gauge = -kInf;
   if (facets) {
-    gauge = facet_gauge(blk);
+    // Inside the ball of radius r_rows no facet is above it: the gauge only matters beyond.
+    if (!facets_cannot_exceed(blk.a, blk.dim, r_rows)) gauge = facet_gauge(blk);
     // Outside the polytope but inside the ball it is stated to lie in (r_rows / cos θ):
     // within the form's tolerance, so not recovering; its rows move it back in. (This
     // matters for fixtures whose block basis turns with the state, as the port RCM's:

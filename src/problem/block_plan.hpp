@@ -24,6 +24,13 @@ inline double norm_k(const Vec3& v, int k) noexcept {
   return std::sqrt(s);
 }
 
+/// Whether no facet value n_jᵀv (unit n_j) can exceed `bound`: ‖v‖ is below it by more than the
+/// round-off of a k-term dot product, so a scan of the facets would find none above it.
+inline bool facets_cannot_exceed(const Vec3& v, int k, double bound) noexcept {
+  constexpr double kRoundoff = 1e-12;
+  return norm_k(v, k) * (1.0 + kRoundoff) <= bound;
+}
+
 /// The per-cycle plan of one block: its form and the radii it enters the problem with.
 struct BlockPlan {
   bool hard = false;
@@ -53,8 +60,11 @@ struct PlanVerdict {
 class CycleBlocks {
  public:
   /// Setup: sizes the blocks from the fixtures and validates them, linearized at `s`.
+  /// turn_facets (linear mode): planar blocks are turned into the coordinates of their facet
+  /// set (ConstraintBlock::facet_turn) as they are linearized.
   /// @throws std::invalid_argument naming the fixture and the block on a bad block.
-  CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, const ToolState& s, int dof);
+  CycleBlocks(const std::vector<std::unique_ptr<Fixture>>& fixtures, const ToolState& s, int dof,
+              bool turn_facets = false);
 
   /// Linearizes every fixture at `s` (as its frame at t + dt sees it), but those left out;
   /// false when some block is not finite.
@@ -110,6 +120,7 @@ class CycleBlocks {
   std::vector<int> live_;              // hard_ without the blocks left out
   std::span<const std::uint8_t> out_;  // per fixture: left out (empty: none)
   int facet_total_ = 0;
+  bool turn_facets_ = false;
 };
 
 }  // namespace vfix::detail

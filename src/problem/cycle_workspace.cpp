@@ -23,7 +23,7 @@ CycleWorkspace::CycleWorkspace(const RobotModel& m, const std::vector<std::uniqu
       probe(p),
       n(m.dof()),
       step_norm(c.step_norm_max > 0.0 ? c.step_norm_max : 0.0),
-      blocks(f, setup_state, m.dof()),
+      blocks(f, setup_state, m.dof(), c.mode == SolveMode::linear),
       metric(m, c),
       max_rows(RowGenerator::max_rows_needed(blocks, c)),
       qp(n, max_rows),

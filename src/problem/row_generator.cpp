@@ -160,6 +160,7 @@ int RowGenerator::separate_facets(QpProblem& pb, int b, const Vec3& v) noexcept 
   const auto& N = blk.facets->directions;
   const std::uint8_t* used = facet_used_.data() + p.facet_offset;
   double worst = config_->qp_feasibility_tolerance;
+  if (facets_cannot_exceed(v, blk.dim, p.r_rows + worst)) return 0;
   int best = -1;
   for (int j = 0; j < N.cols(); ++j) {
     if (used[j]) continue;
