@@ -2,6 +2,7 @@
 #include "frame_view.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -36,11 +37,12 @@ namespace detail {
 
 namespace {
 
-/// How far `a` is from `b` where the tool is: the displacement of the tip and the angle.
-bool within(const Pose& a, const Pose& b, const Vec3& tip, double distance, double angle) noexcept {
-  const Pose d = a * b.inverse(Eigen::Isometry);
-  const double turned = Eigen::AngleAxisd(d.linear()).angle();
-  return (d * tip - tip).norm() <= distance && std::abs(turned) <= angle;
+/// How far `a` is from `b` where the tool is: the displacement of the tip by a b⁻¹, and its
+/// angle, compared by its cosine (tr(R_a R_bᵀ) − 1)/2 = cos θ: no inverse, no axis–angle.
+bool within(const Pose& a, const Pose& b, const Vec3& tip, double distance, double cos_angle) noexcept {
+  const Mat3 turn = a.linear() * b.linear().transpose();
+  const Vec3 moved = turn * (tip - b.translation()) + a.translation() - tip;
+  return moved.norm() <= distance && 0.5 * (turn.trace() - 1.0) >= cos_angle;
 }
 
 bool orthonormal(const Mat3& r) noexcept {
@@ -51,7 +53,7 @@ bool orthonormal(const Mat3& r) noexcept {
 }  // namespace
 
 FrameView::FrameView(const FrameSetup& setup, int fixtures, int dof)
-    : fixture_frames_(setup.fixture_frames), jump_distance_(setup.jump_distance), jump_angle_(setup.jump_angle) {
+    : fixture_frames_(setup.fixture_frames), jump_distance_(setup.jump_distance) {
   if (setup.frames < 0)
     throw std::invalid_argument("FrameSetup.frames: expected a count >= 0, got " + std::to_string(setup.frames));
   if (!fixture_frames_.empty() && static_cast<int>(fixture_frames_.size()) != fixtures)
@@ -66,6 +68,8 @@ FrameView::FrameView(const FrameSetup& setup, int fixtures, int dof)
     throw std::invalid_argument("FrameSetup.jump_distance: expected a finite number > 0 [m]");
   if (!(setup.jump_angle > 0.0) || !std::isfinite(setup.jump_angle))
     throw std::invalid_argument("FrameSetup.jump_angle: expected a finite number > 0 [rad]");
+  // From π on every turn is within the bound: a cosine below any turn's.
+  cos_jump_angle_ = setup.jump_angle >= std::numbers::pi ? -2.0 : std::cos(setup.jump_angle);
   const auto n = static_cast<std::size_t>(setup.frames);
   next_.assign(n, FrameState{});
   now_.assign(n, Pose::Identity());
@@ -94,7 +98,7 @@ void FrameView::set_registry(std::span<const FrameState> frames) noexcept {
 void FrameView::sense(const ToolState& before, double dt) noexcept {
   for (std::size_t i = 0; i < next_.size(); ++i) {
     const Pose moved_back = pose_before(next_[i], dt);
-    const bool steady = have_last_ && within(last_next_[i], moved_back, before.tip, jump_distance_, jump_angle_);
+    const bool steady = have_last_ && within(last_next_[i], moved_back, before.tip, jump_distance_, cos_jump_angle_);
     now_[i] = steady ? last_next_[i] : moved_back;
     last_next_[i] = next_[i].pose;
     express_in(next_[i].pose, before, true, before_[i]);
@@ -104,6 +108,10 @@ void FrameView::sense(const ToolState& before, double dt) noexcept {
 }
 
 void FrameView::express_after(const ToolState& after) noexcept {
+  for (std::size_t i = 0; i < next_.size(); ++i) express_in(next_[i].pose, after, false, after_[i]);
+}
+
+void FrameView::express_after_jacobian(const ToolState& after) noexcept {
   for (std::size_t i = 0; i < next_.size(); ++i) express_in(next_[i].pose, after, true, after_[i]);
 }
 

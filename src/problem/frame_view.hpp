@@ -33,8 +33,11 @@ class FrameView {
   /// after a jump this one's moved back by its twist), and the tool in every frame at t and
   /// at t + dt.
   void sense(const ToolState& before, double dt) noexcept;
-  /// The tool after the step in every frame at t + dt.
+  /// The tool after the step in every frame at t + dt: tip, rotation and axis (what the
+  /// residuals read).
   void express_after(const ToolState& after) noexcept;
+  /// The same with the Jacobian, for a fixture linearized again after the step.
+  void express_after_jacobian(const ToolState& after) noexcept;
 
   /// Fixture f's view of `base` in `slot`, against the frame at t + dt (base itself for a
   /// fixture on the base).
@@ -53,7 +56,7 @@ class FrameView {
 
  private:
   std::vector<int> fixture_frames_;
-  double jump_distance_ = 0.0, jump_angle_ = 0.0;
+  double jump_distance_ = 0.0, cos_jump_angle_ = 1.0;
   std::vector<FrameState> next_;      // this cycle's input
   std::vector<Pose> now_;             // the frames at t
   std::vector<Pose> last_next_;       // last cycle's pose at t + dt

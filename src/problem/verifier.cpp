@@ -101,6 +101,7 @@ bool Verifier::tighten(CycleWorkspace& cycle, int f, double by) noexcept {
   if (!(by < kInf)) return false;
   const int b0 = cycle.blocks.first_block(f), count = cycle.blocks.first_block(f + 1) - b0;
   if (count <= 0) return false;
+  cycle.frames.express_after_jacobian(cycle.result.after);
   cycle.fixtures[static_cast<std::size_t>(f)]->linearize(
       cycle.frames.next(f, cycle.result.after, FrameView::Slot::after),
       std::span<ConstraintBlock>(after_.data(), static_cast<std::size_t>(count)));
