@@ -40,7 +40,7 @@ class FrameView {
   void express_after_jacobian(const ToolState& after) noexcept;
 
   /// Fixture f's view of `base` in `slot`, against the frame at t + dt (base itself for a
-  /// fixture on the base).
+  /// fixture on the base). Slot::after has its Jacobian only after express_after_jacobian.
   const ToolState& next(int f, const ToolState& base, Slot slot) const noexcept;
   /// Fixture f's view of the tool at q against the frame at t (tip, rotation and axis only).
   const ToolState& now(int f, const ToolState& base) const noexcept;
