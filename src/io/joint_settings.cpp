@@ -7,7 +7,7 @@ namespace vfix {
 CycleConfig make_cycle_config(const Scenario& s, const RobotModel& model) {
   const detail::Reader r(s.file);
   CycleConfig c = make_cycle_config(s);
-  if (s.control.joint_terms) c = with_joint_terms(c);
+  if (!s.control.joint_terms) c = without_joint_terms(c);
   if (!s.control.joint_weights.empty()) {
     c.joint_weights = VecX::Ones(model.dof());
     for (const auto& [name, w] : s.control.joint_weights)

@@ -32,6 +32,7 @@ JointMetric::JointMetric(const RobotModel& model, const CycleConfig& config) {
   check_size("joint_weights", config.joint_weights, n);
   check_size("posture_nominal", config.posture_nominal, n);
   weight_.resize(n);
+  inverse_weight_.resize(n);
   unit_speed_.resize(n);
   max_step_.resize(n);
   for (int k = 0; k < n; ++k) {
@@ -42,6 +43,7 @@ JointMetric::JointMetric(const RobotModel& model, const CycleConfig& config) {
     const double speed = model.velocity_limits()[k] * config.velocity_scale;
     max_step_[k] = speed * config.dt;
     weight_[k] = w / (max_step_[k] * max_step_[k]);
+    inverse_weight_[k] = 1.0 / weight_[k];
     unit_speed_[k] = speed / std::sqrt(w);
   }
   nominal_ = config.posture_nominal.size() == 0 ? middle_of_limits(model) : config.posture_nominal;

@@ -70,20 +70,39 @@ void add_soft_block(const ConstraintBlock& blk, double w2, Objective& objective)
   }
 }
 
-/// The secondary objective: ε·s·Σ W_k(Δq_k − Δq°_k)² (least joint motion in the metric, toward
-/// the posture target) plus the damped-least-squares term λ²·s·Σ W_k Δq_k², with s the operator
-/// terms' largest curvature in the metric so that both scale with the task.
-void add_joint_regularization(const JointMetric& metric, const CycleConfig& config, const Eigen::Ref<const VecX>& q,
-                              double damping, Objective& objective) noexcept {
-  if (config.regularization == 0.0 && damping == 0.0) return;  // off: the objective of Eq. (1) as it was
-  const int n = metric.dof();
+/// The operator terms' largest curvature in the joint metric, max_k H_kk/W_k (1 without one).
+double largest_metric_curvature(const JointMetric& metric, const Objective& objective) noexcept {
   double s = 0.0;
-  for (int k = 0; k < n; ++k) s = std::max(s, objective.H(k, k) / metric.weight(k));
-  if (!(s > 0.0)) s = 1.0;  // no operator term: the metric alone picks the step
-  for (int k = 0; k < n; ++k) {
-    const double w = 2.0 * s * metric.weight(k);
-    objective.H(k, k) += w * (config.regularization + damping);
-    objective.g[k] -= w * config.regularization * metric.posture_step(k, q[k]);
+  for (int k = 0; k < metric.dof(); ++k) s = std::max(s, objective.H(k, k) * metric.inverse_weight(k));
+  return s > 0.0 ? s : 1.0;  // no operator term: the metric alone picks the step
+}
+
+/// The curvature the regularization is scaled by: the task's along its weakest translational
+/// direction, 2·c_p·(σ·dt)² in the metric with σ = max(σ_min, σ_t) (σ_t the damping's
+/// threshold, below which the damping decides), so that ε costs that direction about the
+/// fraction ε of its motion. Scaled to the largest curvature instead, it cost
+/// ε·(σ_max/σ_min)²: 0.18 % of the plane-VF test's in-plane motion at ε = 10⁻⁷.
+double regularization_scale(const JointMetric& metric, const CycleConfig& config,
+                            const Objective& objective) noexcept {
+  const TaskConditioning& c = objective.conditioning;
+  const double sigma = std::max(c.sigma_min, config.singular_threshold * c.sigma_max) * config.dt;
+  if (config.position_weight > 0.0 && sigma > 0.0) return 2.0 * config.position_weight * sigma * sigma;
+  return largest_metric_curvature(metric, objective);
+}
+
+/// The secondary objective: ε·s_ε·Σ W_k(Δq_k − Δq°_k)² (least joint motion in the metric,
+/// toward the posture target) plus the damped-least-squares term λ²·s·Σ W_k Δq_k², s the
+/// operator terms' largest curvature in the metric.
+void add_joint_regularization(const JointMetric& metric, const CycleConfig& config, const Eigen::Ref<const VecX>& q,
+                              Objective& objective) noexcept {
+  const double damping = objective.conditioning.damping;
+  if (config.regularization == 0.0 && damping == 0.0) return;  // off: the objective of Eq. (1) as it was
+  const double eps = config.regularization * regularization_scale(metric, config, objective);
+  const double lambda2 = damping == 0.0 ? 0.0 : damping * largest_metric_curvature(metric, objective);
+  for (int k = 0; k < metric.dof(); ++k) {
+    const double w = 2.0 * metric.weight(k);
+    objective.H(k, k) += w * (eps + lambda2);
+    objective.g[k] -= w * eps * metric.posture_step(k, q[k]);
   }
 }
 
@@ -145,8 +164,8 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
                      const std::vector<std::unique_ptr<Fixture>>& fixtures, const CycleBlocks& blocks,
                      const Bounds& bounds, const JointMetric& metric, const Eigen::Ref<const VecX>& q,
                      Objective& objective) noexcept {
-  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2s(ε + λ²)W + λ₀²I + 2Σ w BᵀB,
-  // g = −2Σ cJᵀΔx^d − 2sεWΔq° + 2Σ w Bᵀa.
+  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2(ε·s_ε + λ²·s)W + λ₀²I + 2Σ w BᵀB,
+  // g = −2Σ cJᵀΔx^d − 2ε·s_εWΔq° + 2Σ w Bᵀa.
   MatX& H = objective.H;
   VecX& g = objective.g;
   const int n = static_cast<int>(s.jacobian.cols());
@@ -164,7 +183,7 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
     g[i] = -cp * Jv.col(i).dot(dx) - cr * Jw.col(i).dot(dw);
   }
   objective.conditioning = analyze_conditioning(Jv, metric, config);
-  add_joint_regularization(metric, config, q, objective.conditioning.damping, objective);
+  add_joint_regularization(metric, config, q, objective);
   for (int i = 0; i < n; ++i) H(i, i) += config.damping;
   for (std::size_t f = 0; f < fixtures.size(); ++f) {
     if (fixtures[f]->options().role != FixtureRole::soft) continue;

@@ -10,8 +10,9 @@ namespace vfix::detail {
 
 namespace {
 
-/// σ at or below this fraction of σ_max is round-off of an exact zero [-].
-constexpr double kUnreachable = 1e-9;
+/// σ at or below this fraction of σ_max is round-off of an exact zero: the closed-form
+/// eigenvalues are exact to about 10⁻¹⁵·σ_max², so an exact zero comes out as σ ≲ 10⁻⁷·σ_max [-].
+constexpr double kUnreachable = 1e-6;
 
 }  // namespace
 
@@ -22,7 +23,10 @@ TaskConditioning analyze_conditioning(const Eigen::Ref<const Matrix3X>& Jv, cons
     const Vec3 c = Jv.col(k) * metric.unit_speed(k);
     gram.noalias() += c * c.transpose();
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(gram);  // ascending eigenvalues
+  // Closed form (Eigen's computeDirect), cheaper than the iterative solver: the eigenproblem is
+  // the joint terms' largest fixed cost per cycle. Ascending eigenvalues.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(gram);
   TaskConditioning out;
   if (eig.info() != Eigen::Success) return out;
   const Vec3 sigma = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();

@@ -55,7 +55,7 @@ RobotModel random_chain(std::mt19937_64& rng, int dof) {
 VecX well_conditioned_q(std::mt19937_64& rng, const RobotModel& m) {
   for (;;) {
     const VecX q = random_q(rng, m, 0.25);
-    const Eigen::JacobiSVD<MatX> svd(speed_jacobian(m, with_joint_terms(CycleConfig{}), state_at(m, q)));
+    const Eigen::JacobiSVD<MatX> svd(speed_jacobian(m, CycleConfig{}, state_at(m, q)));
     if (svd.singularValues()[2] >= 0.2 * svd.singularValues()[0]) return q;
   }
 }
@@ -75,7 +75,7 @@ void check_free_motion(const FreeMotion& f, bool path) {
 
 TEST_CASE("the step is the closed form of the joint terms, damped near a singularity", "[problem][redundancy]") {
   const RobotModel robot = retinal_robot();
-  CycleConfig cfg = with_joint_terms(CycleConfig{});
+  CycleConfig cfg = CycleConfig{};
   cfg.limit_zone = 0.0;
   CycleSolver solver(robot, {}, cfg);
   OperatorInput in;
@@ -96,7 +96,7 @@ TEST_CASE("free diagonal motion on the retinal robot: shaft joints still, tip on
           "[problem][redundancy]") {
   for (const double orientation_weight : {0.0, 0.01}) {
     INFO("orientation weight " << orientation_weight);
-    CycleConfig cfg = with_joint_terms(CycleConfig{});
+    CycleConfig cfg = CycleConfig{};
     cfg.orientation_weight = orientation_weight;
     const VecX q0 = bent_retinal();
     const FreeMotion f = run_free_motion(retinal_robot(), cfg, q0, Vec3(1e-3, 1e-3, 0.0), 4.0);
@@ -117,7 +117,7 @@ TEST_CASE("free diagonal motion on random 6- and 7-DOF chains", "[problem][redun
     const int dof = c % 2 == 0 ? 6 : 7;
     const RobotModel m = random_chain(rng, dof);
     const VecX q0 = well_conditioned_q(rng, m);
-    CycleConfig cfg = with_joint_terms(CycleConfig{});
+    CycleConfig cfg = CycleConfig{};
     cfg.orientation_weight = 0.0;
     INFO("chain " << c << ", " << dof << " DOF, q0 " << q0.transpose());
     const FreeMotion f = run_free_motion(m, cfg, q0, Vec3(1e-3, 1e-3, 0.0), 4.0);
@@ -131,7 +131,7 @@ TEST_CASE("from the stretched pose the singular direction is reported and the ot
           "[problem][redundancy]") {
   // q = 0: the SCARA arm is straight along −y, so the radial direction y is singular.
   const RobotModel robot = retinal_robot();
-  CycleConfig cfg = with_joint_terms(CycleConfig{});
+  CycleConfig cfg = CycleConfig{};
   CycleSolver probe(robot, {}, cfg);
   const TaskConditioning c = probe.step(VecX::Zero(6), OperatorInput{}).conditioning;
   CHECK(c.lost_directions == 1);
@@ -150,7 +150,7 @@ TEST_CASE("the posture pull acts in the null space only", "[problem][redundancy]
   // Lift up and insertion out by the same amount leave the tip where it was; with no input,
   // both decay toward the nominal posture at posture_weight and the tip does not move.
   const RobotModel robot = retinal_robot();
-  CycleConfig cfg = with_joint_terms(CycleConfig{});
+  CycleConfig cfg = CycleConfig{};
   cfg.posture_nominal = bent_retinal();
   VecX q = bent_retinal();
   q[2] = q[5] = 5e-3;
@@ -174,7 +174,7 @@ TEST_CASE("joint weights shift the null-space motion between joints", "[problem]
   OperatorInput in;
   in.linear = Vec3(0, 0, 1e-7);
   for (const double w6 : {1.0, 100.0}) {
-    CycleConfig cfg = with_joint_terms(CycleConfig{});
+    CycleConfig cfg = CycleConfig{};
     cfg.posture_weight = 0.0;
     cfg.joint_weights = VecX::Ones(6);
     cfg.joint_weights[5] = w6;
@@ -189,7 +189,7 @@ TEST_CASE("joint weights shift the null-space motion between joints", "[problem]
 
 TEST_CASE("the limit damper slows a joint approaching its limit, leaving is at full speed", "[problem][redundancy]") {
   const RobotModel robot = cartesian_tool(0.01, 0.5);  // x in [−0.5, 0.5], 10 µm per cycle
-  CycleConfig cfg = with_joint_terms(CycleConfig{});
+  CycleConfig cfg = CycleConfig{};
   CycleSolver solver(robot, {}, cfg);
   const double step = 1e-5, zone = cfg.limit_zone * 1.0;
   VecX q = VecX::Zero(6);
@@ -206,7 +206,7 @@ TEST_CASE("the limit damper slows a joint approaching its limit, leaving is at f
 
 TEST_CASE("the nonlinear mode has the same objective", "[problem][redundancy]") {
   const RobotModel robot = retinal_robot();
-  CycleConfig lin = with_joint_terms(CycleConfig{}), nl = lin;
+  CycleConfig lin = CycleConfig{}, nl = lin;
   nl.mode = SolveMode::nonlinear;
   CycleSolver a(robot, {}, lin), b(robot, {}, nl);
   OperatorInput in;
@@ -230,7 +230,7 @@ TEST_CASE("setup rejects bad joint settings naming the field and the joint", "[p
       CHECK(std::string(e.what()).find(what) != std::string::npos);
     }
   };
-  CycleConfig c = with_joint_terms(CycleConfig{});
+  CycleConfig c = CycleConfig{};
   c.joint_weights = VecX::Ones(5);
   expect(c, "joint_weights");
   c.joint_weights = VecX::Ones(6);

@@ -91,8 +91,8 @@ struct ControlSpec {
   double state_timeout_s = 0.03;         ///< driver watchdog [s]
   // ---- redundancy and singularities ----
   /// control.joint_terms: the joint metric, posture pull, singularity damping and limit damper
-  /// at their recommended values (vfix::with_joint_terms); off by default.
-  bool joint_terms = false;
+  /// (CycleConfig's defaults); false: off (vfix::without_joint_terms).
+  bool joint_terms = true;
   /// control.posture.weight: rate of the null-space pull toward the nominal posture [1/s].
   double posture_weight = CycleConfig{}.posture_weight;
   /// control.posture.nominal: joint → position [m or rad]; a joint not named: its start (q0).

@@ -114,17 +114,16 @@ struct CycleConfig {
   /// Nonlinear mode: cap on SLSQP evaluations per cycle.
   int nlopt_max_evaluations = 500;
   // ---- redundancy and singularities (problem layer); see docs/cycle.md ----
-  // Off by default (0): the joint terms change every trajectory, and with them two results of
-  // the suite still to be reconciled (docs/cycle.md); with_joint_terms() turns them on.
   /// ε of the secondary objective ε·s·Σ_k W_k (Δq_k − Δq°_k)², W_k = w_k / d_k² with
-  /// d_k = q̇_max,k · velocity_scale · dt, s the operator terms' largest curvature in that metric:
-  /// of the steps the task leaves free (its null space) the one with the least joint motion in
-  /// units of each joint's speed, so metres and radians compare. Far below 1: the task is
-  /// followed, not traded: the task's weakest direction loses about ε·(σ_max/σ_min)² of its
-  /// motion (0.6 % at 1e-6 in a plane-VF test of the retinal robot); too small and the null
-  /// space drifts on round-off (2.6 mm of opposed lift and insertion in 4 s at 1e-9);
-  /// 0: off (the joint metric, posture and damping terms are not added) [-].
-  double regularization = 0.0;
+  /// d_k = q̇_max,k · velocity_scale · dt: of the steps the task leaves free (its null space)
+  /// the one with the least joint motion in units of each joint's speed, so metres and radians
+  /// compare. s is the task's curvature along its weakest translational direction (σ_min of
+  /// `TaskConditioning`, at least singular_threshold·σ_max), so the term costs that direction
+  /// about ε of its motion, the others less; a held orientation (orientation_weight) that keeps
+  /// the pitch and roll joints out of a translation weakens it further (0.057 % of the in-plane
+  /// motion in the plane-VF test of the retinal robot). Smaller, the null space is held less
+  /// firmly against λ₀² (`damping`); 0: off (no joint metric, posture or damping terms) [-].
+  double regularization = 1.5e-5;
   /// w_k of the metric per moving joint (chain order), > 0; empty: all 1 [-].
   VecX joint_weights;
   /// Rate at which the null space is pulled toward posture_nominal [1/s], in [0, 1/dt]; 0: none.
@@ -136,22 +135,21 @@ struct CycleConfig {
   /// A translational direction whose singular value σ (of J_v scaled by the joints' speeds) is
   /// below singular_threshold·σ_max is near-singular: the step is damped, λ² growing as σ_min
   /// falls (damped least squares), and the direction is reported lost [-].
-  double singular_threshold = 0.0;
+  double singular_threshold = 0.02;
   /// ρ²: the damping λ² at σ_min = 0, relative to s [-].
   double singular_damping = 0.01;
   /// Width of the zone before each position limit in which a joint may approach the limit
   /// only in proportion to its distance (velocity damper), as a fraction of the joint's range;
   /// 0: the hard bound only [-].
-  double limit_zone = 0.0;
+  double limit_zone = 0.05;
 };
 
-/// `config` with the joint terms at their recommended values: regularization 1e-7 (the null
-/// space held to tens of µm over seconds, the task's weakest direction losing ≈ 0.2 %),
-/// singular_threshold 0.02, limit_zone 0.05.
-inline CycleConfig with_joint_terms(CycleConfig config) noexcept {
-  config.regularization = 1e-7;
-  config.singular_threshold = 0.02;
-  config.limit_zone = 0.05;
+/// `config` without the joint terms (regularization, singular_threshold and limit_zone 0): the
+/// objective of Eq. (1) as the paper states it, the null space left to the QP's vertex choice.
+inline CycleConfig without_joint_terms(CycleConfig config) noexcept {
+  config.regularization = 0.0;
+  config.singular_threshold = 0.0;
+  config.limit_zone = 0.0;
   return config;
 }
 
@@ -159,7 +157,7 @@ inline CycleConfig with_joint_terms(CycleConfig config) noexcept {
 struct TaskConditioning {
   /// Smallest singular value of the translational Jacobian with each joint at its full speed
   /// (in the joint metric): the tip speed reachable in the weakest direction [m/s]. A direction
-  /// with σ ≤ 10⁻⁹·σ_max (no joint moves the tip in it: a planar arm's normal) is left out.
+  /// with σ ≤ 10⁻⁶·σ_max (no joint moves the tip in it: a planar arm's normal) is left out.
   double sigma_min = 0.0;
   double sigma_max = 0.0;              ///< the largest [m/s]
   Vec3 weak_direction = Vec3::Zero();  ///< unit tip direction of sigma_min (base frame)
