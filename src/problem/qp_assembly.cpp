@@ -82,8 +82,7 @@ double largest_metric_curvature(const JointMetric& metric, const Objective& obje
 /// threshold, below which the damping decides), so that ε costs that direction about the
 /// fraction ε of its motion. Scaled to the largest curvature instead, it cost
 /// ε·(σ_max/σ_min)²: 0.18 % of the plane-VF test's in-plane motion at ε = 10⁻⁷.
-double regularization_scale(const JointMetric& metric, const CycleConfig& config,
-                            const Objective& objective) noexcept {
+double regularization_scale(const JointMetric& metric, const CycleConfig& config, const Objective& objective) noexcept {
   const TaskConditioning& c = objective.conditioning;
   const double sigma = std::max(c.sigma_min, config.singular_threshold * c.sigma_max) * config.dt;
   if (config.position_weight > 0.0 && sigma > 0.0) return 2.0 * config.position_weight * sigma * sigma;
