@@ -89,19 +89,36 @@ double regularization_scale(const JointMetric& metric, const CycleConfig& config
   return largest_metric_curvature(metric, objective);
 }
 
+/// The damped-least-squares term of the weak direction u alone: λ²·s·α², α the step's
+/// component along u's right singular vector in the metric, α = uᵀJ_vΔq/(σ_min·dt). Damping
+/// every direction instead (λ²·s·Σ W_k Δq_k²) cut the other weak directions as well: from the
+/// stretched retinal robot a 1 mm/s z motion reached the tip at 9.7 %.
+void add_singular_damping(const Eigen::Ref<const Matrix3X>& Jv, const CycleConfig& config, double s,
+                          Objective& objective) noexcept {
+  const TaskConditioning& c = objective.conditioning;
+  const double sigma = c.sigma_min * config.dt;
+  if (c.damping == 0.0 || !(sigma > 0.0)) return;
+  const double w = 2.0 * c.damping * s / (sigma * sigma);
+  const int n = static_cast<int>(Jv.cols());
+  for (int i = 0; i < n; ++i) {
+    const double ri = c.weak_direction.dot(Jv.col(i));
+    for (int j = 0; j < n; ++j) objective.H(i, j) += w * ri * c.weak_direction.dot(Jv.col(j));
+  }
+}
+
 /// The secondary objective: ε·s_ε·Σ W_k(Δq_k − Δq°_k)² (least joint motion in the metric,
-/// toward the posture target) plus the damped-least-squares term λ²·s·Σ W_k Δq_k², s the
-/// operator terms' largest curvature in the metric.
-void add_joint_regularization(const JointMetric& metric, const CycleConfig& config, const Eigen::Ref<const VecX>& q,
+/// toward the posture target) plus the damping of the weak direction, scaled by the operator
+/// terms' largest curvature in the metric.
+void add_joint_regularization(const Eigen::Ref<const Matrix3X>& Jv, const JointMetric& metric,
+                              const CycleConfig& config, const Eigen::Ref<const VecX>& q,
                               Objective& objective) noexcept {
-  const double damping = objective.conditioning.damping;
-  if (config.regularization == 0.0 && damping == 0.0) return;  // off: the objective of Eq. (1) as it was
+  if (config.regularization == 0.0 && objective.conditioning.damping == 0.0) return;  // off: Eq. (1) as it was
   const double eps = config.regularization * regularization_scale(metric, config, objective);
-  const double lambda2 = damping == 0.0 ? 0.0 : damping * largest_metric_curvature(metric, objective);
+  add_singular_damping(Jv, config, largest_metric_curvature(metric, objective), objective);
   for (int k = 0; k < metric.dof(); ++k) {
-    const double w = 2.0 * metric.weight(k);
-    objective.H(k, k) += w * (eps + lambda2);
-    objective.g[k] -= w * eps * metric.posture_step(k, q[k]);
+    const double w = 2.0 * metric.weight(k) * eps;
+    objective.H(k, k) += w;
+    objective.g[k] -= w * metric.posture_step(k, q[k]);
   }
 }
 
@@ -163,7 +180,8 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
                      const std::vector<std::unique_ptr<Fixture>>& fixtures, const CycleBlocks& blocks,
                      const Bounds& bounds, const JointMetric& metric, const Eigen::Ref<const VecX>& q,
                      Objective& objective) noexcept {
-  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2(ε·s_ε + λ²·s)W + λ₀²I + 2Σ w BᵀB,
+  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2ε·s_εW + 2λ²s·ppᵀ + λ₀²I + 2Σ w BᵀB
+  // (p = J_vᵀu/(σ_min·dt), u the weak direction),
   // g = −2Σ cJᵀΔx^d − 2ε·s_εWΔq° + 2Σ w Bᵀa.
   MatX& H = objective.H;
   VecX& g = objective.g;
@@ -182,7 +200,7 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
     g[i] = -cp * Jv.col(i).dot(dx) - cr * Jw.col(i).dot(dw);
   }
   objective.conditioning = analyze_conditioning(Jv, metric, config);
-  add_joint_regularization(metric, config, q, objective);
+  add_joint_regularization(Jv, metric, config, q, objective);
   for (int i = 0; i < n; ++i) H(i, i) += config.damping;
   for (std::size_t f = 0; f < fixtures.size(); ++f) {
     if (fixtures[f]->options().role != FixtureRole::soft) continue;

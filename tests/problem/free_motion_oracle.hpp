@@ -5,7 +5,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <utility>
 
 #include "problem_testing.hpp"
 
@@ -21,28 +20,36 @@ inline MatX speed_jacobian(const RobotModel& m, const CycleConfig& c, const Tool
   return Js;
 }
 
-/// σ_min (the smallest that is not an exact zero) and σ_max of the speed Jacobian, from a full SVD.
-inline std::pair<double, double> speed_singular_values(const RobotModel& m, const CycleConfig& c, const ToolState& s) {
-  const Eigen::JacobiSVD<MatX> svd(speed_jacobian(m, c, s));
+/// σ_min (the smallest that is not an exact zero), σ_max and σ_min's tip direction u of the
+/// speed Jacobian, from a full SVD.
+struct SpeedSingular {
+  double min = 0.0, max = 0.0;
+  Vec3 u = Vec3::Zero();
+};
+inline SpeedSingular speed_singular(const RobotModel& m, const CycleConfig& c, const ToolState& s) {
+  const Eigen::JacobiSVD<MatX> svd(speed_jacobian(m, c, s), Eigen::ComputeFullU);
   const auto& sv = svd.singularValues();
-  double sigma_min = sv[0];
+  SpeedSingular out{sv[0], sv[0], svd.matrixU().col(0)};
   for (int i = 0; i < std::min<int>(3, static_cast<int>(sv.size())); ++i)
-    if (sv[i] > 1e-6 * sv[0]) sigma_min = sv[i];
-  return {sigma_min, sv[0]};
+    if (sv[i] > 1e-6 * sv[0]) {
+      out.min = sv[i];
+      out.u = svd.matrixU().col(i);
+    }
+  return out;
 }
 
 /// λ² of the damped least squares at s.
 inline double expected_damping(const RobotModel& m, const CycleConfig& c, const ToolState& s) {
-  const auto [sigma_min, sigma_max] = speed_singular_values(m, c, s);
-  const double threshold = c.singular_threshold * sigma_max;
-  if (!(sigma_min < threshold)) return 0.0;
-  return c.singular_damping * (1.0 - std::pow(sigma_min / threshold, 2));
+  const SpeedSingular sv = speed_singular(m, c, s);
+  const double threshold = c.singular_threshold * sv.max;
+  if (!(sv.min < threshold)) return 0.0;
+  return c.singular_damping * (1.0 - std::pow(sv.min / threshold, 2));
 }
 
 /// The unconstrained minimizer of Eq. (1) without fixtures and with the joint terms:
-/// H = 2JᵀCJ + 2(ε·s_ε + λ²·s)W + λ₀²I, g = −2JᵀCΔx^d − 2ε·s_εWΔq°, s the operator terms'
-/// largest curvature in the metric and s_ε = 2c_p(max(σ_min, σ_t)·dt)² the weakest
-/// translational direction's.
+/// H = 2JᵀCJ + 2ε·s_εW + 2λ²s·ppᵀ + λ₀²I, g = −2JᵀCΔx^d − 2ε·s_εWΔq°, s the operator terms'
+/// largest curvature in the metric, s_ε = 2c_p(max(σ_min, σ_t)·dt)² the weakest translational
+/// direction's, p = J_vᵀu/(σ_min·dt) with u that direction (only it is damped).
 inline VecX expected_free_step(const RobotModel& m, const CycleConfig& c, const VecX& q, const OperatorInput& in) {
   const ToolState s = state_at(m, q);
   const int n = m.dof();
@@ -60,12 +67,13 @@ inline VecX expected_free_step(const RobotModel& m, const CycleConfig& c, const 
       nominal = 0.5 * (m.lower_limits()[k] + m.upper_limits()[k]);
     target[k] = std::clamp(-c.posture_weight * c.dt * (q[k] - nominal), -d, d);
   }
-  const auto [sigma_min, sigma_max] = speed_singular_values(m, c, s);
-  const double sigma = std::max(sigma_min, c.singular_threshold * sigma_max) * c.dt;
+  const SpeedSingular sv = speed_singular(m, c, s);
+  const double sigma = std::max(sv.min, c.singular_threshold * sv.max) * c.dt;
   const double eps = c.regularization * 2 * c.position_weight * sigma * sigma;
-  const double lambda2 = expected_damping(m, c, s);
+  const VecX p = Jv.transpose() * sv.u / (sv.min * c.dt);
+  H += 2 * scale * expected_damping(m, c, s) * p * p.transpose();
   for (int k = 0; k < n; ++k) {
-    H(k, k) += 2 * W[k] * (eps + scale * lambda2) + c.damping;
+    H(k, k) += 2 * W[k] * eps + c.damping;
     g[k] -= 2 * W[k] * eps * target[k];
   }
   return H.ldlt().solve(-g);

@@ -41,7 +41,7 @@ def check_against_trajectory(run, robot):
     tip = columns(traj, ["tip_x", "tip_y", "tip_z"])
     achieved = columns(traj, ["achieved_dx", "achieved_dy", "achieved_dz"])
     asked = columns(traj, ["in_dx", "in_dy", "in_dz"])
-    q = columns(traj, JOINTS)
+    q = columns(traj, ["q_" + j for j in JOINTS])
     # achieved_d* is the tip's displacement in the cycle: the tip column's differences
     np.testing.assert_allclose(achieved[1:], np.diff(tip, axis=0), rtol=0, atol=1e-15)
     # sigma_min is taken at the cycle's start: the joints of the row before
@@ -61,7 +61,7 @@ def check_against_trajectory(run, robot):
 
 
 def test_tracking_from_a_bent_pose(tmp_path):
-    robot = vfix.load_urdf(str(URDF), "tool_tip")
+    robot = vfix.load_urdf(str(URDF), tip="tool_tip")
     run = free_motion(tmp_path, [0.3, -0.8, 0, 0, 0, 0], [0.001, 0.001, 0], 1.0)
     t, sigma = check_against_trajectory(run, robot)
     assert t["ratio"] >= 0.98
@@ -71,7 +71,7 @@ def test_tracking_from_a_bent_pose(tmp_path):
 
 
 def test_tracking_from_the_stretched_pose_reports_the_lost_direction(tmp_path):
-    robot = vfix.load_urdf(str(URDF), "tool_tip")
+    robot = vfix.load_urdf(str(URDF), tip="tool_tip")
     q0 = [0, 0, 0, 0, 0, 0]
     run = free_motion(tmp_path, q0, [0.001, 0, 0], 0.5)
     t, sigma = check_against_trajectory(run, robot)
