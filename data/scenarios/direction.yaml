@@ -7,6 +7,7 @@ vfix_scenario: 1
 robot:
   urdf: ../urdf/retinal_robot.urdf
   tip: tool_tip
+  q0: {j1: 0.643501109, j2: -0.643501109}   # bent (sin j1 = 0.6): tip (0.12, −0.659, −0.015), shaft −z
 control:
   rate_hz: 1000
   solver: qp

@@ -9,7 +9,8 @@
 vfix_scenario: 1
 robot:
   urdf: ../urdf/retinal_robot.urdf
-  tip: tool_tip                 # at q = 0: (0, −0.699, −0.015), shaft −z
+  tip: tool_tip
+  q0: {j1: 0.643501109, j2: -0.643501109}   # bent (sin j1 = 0.6): tip (0.12, −0.659, −0.015), shaft −z
 control:
   rate_hz: 1000
   solver: qp
@@ -17,16 +18,16 @@ phases:
   - name: converge              # from 2 mm away, at 2 mm/s
     duration: 1.5
     fixtures:
-      - {type: dot, label: target, point: [0.002, -0.699, -0.015], epsilon: 1.0e-5,
+      - {type: dot, label: target, point: [0.122, -0.659, -0.015], epsilon: 1.0e-5,
          facets: [12, 12], recovery_step: 2.0e-6}
     input: {kind: hold}
   - name: push_away             # the operator pushes along +y; the fixture refuses
     duration: 1.0
     fixtures:
-      - {type: dot, label: target, point: [0.002, -0.699, -0.015], epsilon: 1.0e-5, facets: [12, 12]}
+      - {type: dot, label: target, point: [0.122, -0.659, -0.015], epsilon: 1.0e-5, facets: [12, 12]}
     input: {kind: velocity, linear: [0, 0.001, 0]}
   - name: tremor                # hold under hand tremor
     duration: 2.0
     fixtures:
-      - {type: dot, label: target, point: [0.002, -0.699, -0.015], epsilon: 1.0e-5, facets: [12, 12]}
+      - {type: dot, label: target, point: [0.122, -0.659, -0.015], epsilon: 1.0e-5, facets: [12, 12]}
     input: {kind: hold, tremor: {amplitude: 1.5e-4, frequency: 10.0, seed: 7}}

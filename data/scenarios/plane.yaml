@@ -6,7 +6,8 @@
 vfix_scenario: 1
 robot:
   urdf: ../urdf/retinal_robot.urdf
-  tip: tool_tip                 # at q = 0: (0, −0.699, −0.015)
+  tip: tool_tip
+  q0: {j1: 0.643501109, j2: -0.643501109}   # bent (sin j1 = 0.6): tip (0.12, −0.659, −0.015), shaft −z
 control:
   rate_hz: 1000
   solver: qp
@@ -14,12 +15,12 @@ phases:
   - name: on_plane
     duration: 2.0
     fixtures:
-      - {type: plane, label: surface, point: [0, -0.699, -0.015], normal: [0, 0, 1], side: on,
+      - {type: plane, label: surface, point: [0.12, -0.659, -0.015], normal: [0, 0, 1], side: on,
          epsilon: 1.0e-6}
     input: {kind: velocity, linear: [0.001, 0.001, 0.001]}
   - name: stand_off             # forbidden beyond z = −0.016 (normal points into it)
     duration: 2.0
     fixtures:
-      - {type: plane, label: floor, point: [0, -0.699, -0.016], normal: [0, 0, -1], side: below,
+      - {type: plane, label: floor, point: [0.12, -0.659, -0.016], normal: [0, 0, -1], side: below,
          epsilon: 1.0e-6}
     input: {kind: velocity, linear: [0, 0, -0.001]}

@@ -5,7 +5,8 @@
 vfix_scenario: 1
 robot:
   urdf: ../urdf/retinal_robot.urdf
-  tip: tool_tip                 # at q = 0: (0, −0.699, −0.015), shaft −z
+  tip: tool_tip
+  q0: {j1: 0.643501109, j2: -0.643501109}   # bent (sin j1 = 0.6): tip (0.12, −0.659, −0.015), shaft −z
 control:
   rate_hz: 1000
   solver: exact
@@ -14,6 +15,6 @@ phases:
   - name: pivot
     duration: 8.0
     fixtures:
-      - {type: port_rcm, label: port, point: [0, -0.699, -0.005], epsilon: 1.0e-5}
-    input: {kind: circle, center: [0.002, -0.699, -0.015], normal: [0, 0, 1], radius: 0.002,
+      - {type: port_rcm, label: port, point: [0.12, -0.659, -0.005], epsilon: 1.0e-5}
+    input: {kind: circle, center: [0.122, -0.659, -0.015], normal: [0, 0, 1], radius: 0.002,
             period: 8.0}

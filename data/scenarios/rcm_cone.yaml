@@ -7,7 +7,7 @@ vfix_scenario: 1
 robot:
   urdf: ../urdf/retinal_robot.urdf
   tip: tool_tip
-  q0: {j4: -0.174532925}        # −10°: tip (0.0026047, −0.699, −0.0147721), axis (sin 10°, 0, −cos 10°)
+  q0: {j1: 0.643501109, j2: -0.643501109, j4: -0.174532925}   # −10°: tip (0.1226047, −0.659, −0.0147721), axis (sin 10°, 0, −cos 10°)
 control:
   rate_hz: 1000
   solver: exact
@@ -15,6 +15,6 @@ phases:
   - name: precess
     duration: 4.0
     fixtures:
-      - {type: rcm_cone, label: cone, apex: [0.00260472, -0.699, -0.01477212], axis: [0, 0, -1],
+      - {type: rcm_cone, label: cone, apex: [0.12260472, -0.659, -0.01477212], axis: [0, 0, -1],
          half_angle: 0.174532925, epsilon: 1.0e-5, angle_epsilon: 0.002, facets: [12, 12]}
     input: {kind: velocity, angular: [0, 0, 0.2]}

@@ -7,7 +7,8 @@
 vfix_scenario: 1
 robot:
   urdf: ../urdf/retinal_robot.urdf
-  tip: tool_tip                 # at q = 0: (0, −0.699, −0.015)
+  tip: tool_tip
+  q0: {j1: 0.643501109, j2: -0.643501109}   # bent (sin j1 = 0.6): tip (0.12, −0.659, −0.015), shaft −z
 control:
   rate_hz: 1000
   solver: exact
@@ -15,12 +16,12 @@ phases:
   - name: inside                # the eye centre 6 mm below the tip; push up at 2 mm/s
     duration: 4.0
     fixtures:
-      - {type: sphere, label: eye, center: [0, -0.699, -0.021], radius: 0.012, mode: inside,
+      - {type: sphere, label: eye, center: [0.12, -0.659, -0.021], radius: 0.012, mode: inside,
          epsilon: 1.0e-5}
     input: {kind: velocity, linear: [0, 0, 0.002]}
   - name: surface               # on the wall (ε₆ = 0, as the paper), slide sideways
     duration: 3.0
     fixtures:
-      - {type: sphere, label: retina_band, center: [0, -0.699, -0.021], radius: 0.012,
+      - {type: sphere, label: retina_band, center: [0.12, -0.659, -0.021], radius: 0.012,
          mode: surface, offset: 0.0, epsilon: 1.0e-5}
     input: {kind: velocity, linear: [0.001, 0, 0]}

@@ -6,7 +6,7 @@ vfix_scenario: 1
 robot:
   urdf: ../urdf/retinal_robot.urdf
   tip: tool_tip
-  q0: {j5: 0.05236}             # 3° roll: the shaft leans toward y
+  q0: {j1: 0.643501109, j2: -0.643501109, j5: 0.05236}   # 3° roll: the shaft leans toward y
 control:
   rate_hz: 1000
   solver: qp
