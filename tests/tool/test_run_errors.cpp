@@ -20,7 +20,7 @@ robot:
   urdf: )" +
          urdf() + R"(
   tip: tool_tip
-  q0: {j4: -0.1}
+  q0: {j1: 0.643501109, j2: -0.643501109, j4: -0.1}
 control:
   rate_hz: 1000
   solver: qp
@@ -33,7 +33,7 @@ phases:
     fixtures:
       - type: dot
         label: d
-        point: [0.0, -0.699, -0.015]
+        point: [0.12, -0.659, -0.015]
         epsilon: 1.0e-4
     input:
       kind: hold
@@ -41,7 +41,7 @@ phases:
     duration: 0.01
     fixtures:
       - type: line
-        point: [0.0, -0.699, -0.015]
+        point: [0.12, -0.659, -0.015]
         direction: [0, 0, 1]
         epsilon: 2.0e-5
     input:
@@ -57,6 +57,7 @@ struct Case {
 };
 
 // Anchors in the base scenario.
+const std::string kQ0 = "  q0: {j1: 0.643501109, j2: -0.643501109, j4: -0.1}\n";  // bent: not the stretched q = 0
 const std::string kDotEps = "        epsilon: 1.0e-4\n";
 const std::string kLineEps = "        epsilon: 2.0e-5\n";
 const std::string kLineDir = "        direction: [0, 0, 1]\n";
@@ -80,16 +81,17 @@ std::vector<Case> cases() {
        "phases[1].fixtures[0].direction: expected a list of 3 numbers, got a list of 2"},
       {kLineDir, "        direction: {x: 1}\n",
        "phases[1].fixtures[0].direction: expected a list of 3 numbers, got a map"},
-      {"  q0: {j4: -0.1}\n", "  q0: [0, 0]\n", "robot.q0: expected a map, got a list"},
+      {kQ0, "  q0: [0, 0]\n", "robot.q0: expected a map, got a list"},
       // NaN / Inf
       {kLineEps, "        epsilon: .nan\n", "phases[1].fixtures[0].epsilon: expected a positive number, got .nan"},
       {kLineEps, "        epsilon: .inf\n", "phases[1].fixtures[0].epsilon: expected a positive number, got .inf"},
-      {"        point: [0.0, -0.699, -0.015]\n        direction",
-       "        point: [0.0, .nan, -0.015]\n        direction",
+      {"        point: [0.12, -0.659, -0.015]\n        direction",
+       "        point: [0.12, .nan, -0.015]\n        direction",
        "phases[1].fixtures[0].point[1]: expected a finite number, got .nan"},
       {kVelocity, "      kind: velocity\n      linear: [0, -.inf, 0]\n",
        "phases[1].input.linear[1]: expected a finite number, got -.inf"},
-      {"  q0: {j4: -0.1}\n", "  q0: {j4: .nan}\n", "robot.q0.j4: expected a joint position [m or rad], got .nan"},
+      {kQ0, "  q0: {j1: 0.643501109, j2: -0.643501109, j4: .nan}\n",
+       "robot.q0.j4: expected a joint position [m or rad], got .nan"},
       // unknown keys
       {kLineEps, "        epsilonn: 2.0e-5\n", "phases[1].fixtures[0].epsilonn: unknown key (expected one of:"},
       {kDriver, "  seed: 3\n  latency: 2\n", "driver.latency: unknown key"},
@@ -140,9 +142,8 @@ std::vector<Case> cases() {
       {"  - name: second\n    duration: 0.01\n", "  - name: second\n    duration: 0.0001\n",
        "phases[1].duration: expected at least one control cycle"},
       {"vfix_scenario: 1\n", "vfix_scenario: 2\n", "vfix_scenario: expected the format version 1, got 2"},
-      {"  q0: {j4: -0.1}\n", "  q0: {j4: 1.0}\n",
-       "robot.q0.j4: expected a value within the joint limits [-0.52, 0.52], got 1"},
-      {"  q0: {j4: -0.1}\n", "  q0: {j9: 0.0}\n", "robot.q0.j9: no moving joint of that name on the chain"},
+      {kQ0, "  q0: {j4: 1.0}\n", "robot.q0.j4: expected a value within the joint limits [-0.52, 0.52], got 1"},
+      {kQ0, "  q0: {j9: 0.0}\n", "robot.q0.j9: no moving joint of that name on the chain"},
       {kDriver, "  seed: 3\n  faults:\n    - {at: 5.0, kind: drop}\n",
        "driver.faults[0].at: expected a time within the run [0, 0.02) s, got 5"},
       {kDriver, "  seed: 3\n  faults:\n    - {at: 0.005, kind: stall}\n",
@@ -210,7 +211,7 @@ std::vector<Case> cases() {
       {kHold, "      kind: file\n      path: /no/such_input.csv\n",
        "phases[0].input.path: file not found: '/no/such_input.csv'"},
       // a model that fails validation names the joint
-      {"  urdf: " + urdf() + "\n  tip: tool_tip\n  q0: {j4: -0.1}\n",
+      {"  urdf: " + urdf() + "\n  tip: tool_tip\n" + kQ0,
        "  urdf: " + std::string(VFIX_SOURCE_DIR) + "/tests/data/urdf/lower_above_upper.urdf\n  tip: forearm\n",
        "robot: " + std::string(VFIX_SOURCE_DIR) +
            "/tests/data/urdf/lower_above_upper.urdf: joint 'elbow': lower limit"},

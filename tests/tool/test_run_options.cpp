@@ -24,10 +24,12 @@ std::string urdf() { return std::string(VFIX_SOURCE_DIR) + "/data/urdf/retinal_r
 std::string conflict_scenario(const std::string& extra_phase_keys = "") {
   const auto path = temp_dir() / "conflict.yaml";
   write_text(path, "vfix_scenario: 1\nrobot:\n  urdf: " + urdf() +
-                       "\n  tip: tool_tip\nphases:\n  - name: stuck\n    duration: 0.5\n" + extra_phase_keys +
+                       "\n  tip: tool_tip\n  q0: {j1: 0.643501109, j2: -0.643501109}\nphases:\n  - name: stuck\n    "
+                       "duration: 0.5\n" +
+                       extra_phase_keys +
                        "    fixtures:\n"
-                       "      - {type: dot, label: vein, point: [0.0, -0.699, -0.015], epsilon: 1.0e-5}\n"
-                       "      - {type: plane, label: floor, point: [0.0, -0.699, -0.018], normal: [0, 0, 1], "
+                       "      - {type: dot, label: vein, point: [0.12, -0.659, -0.015], epsilon: 1.0e-5}\n"
+                       "      - {type: plane, label: floor, point: [0.12, -0.659, -0.018], normal: [0, 0, 1], "
                        "epsilon: 1.0e-6}\n    input: {kind: hold}\n");
   return path.string();
 }

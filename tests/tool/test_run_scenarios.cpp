@@ -135,7 +135,7 @@ TEST_CASE("vfix run: the trajectory CSV has the required columns, consistent wit
   REQUIRE(csv.rows.size() == 4500);  // 1.5 + 1.0 + 2.0 s at 1 kHz
   vfix::KinematicsWorkspace ws(model);
   vfix::VecX q(model.dof());
-  const Vec3 target(0.002, -0.699, -0.015);
+  const Vec3 target(0.122, -0.659, -0.015);
   const int tip = static_cast<int>(model.links().size()) - 1;
   for (std::size_t i = 0; i < csv.rows.size(); i += 7) {
     INFO("row " << i);
@@ -185,8 +185,8 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
   REQUIRE(csv.rows.size() == j.at("cycles").get<std::size_t>());
 
   // Geometry of the scenario file (see its comments).
-  const Vec3 port(0.0062, -0.698, -0.0170), eye(0.015393, -0.698, -0.024713);
-  const Vec3 standoff(0.0133435, -0.698, -0.0363342), normal(-0.173648178, 0, -0.984807753);
+  const Vec3 port(0.1262, -0.658, -0.0170), eye(0.135393, -0.658, -0.024713);
+  const Vec3 standoff(0.1333435, -0.658, -0.0363342), normal(-0.173648178, 0, -0.984807753);
   const double slack = 2e-8;  // verification slack of the cycle (m)
   const std::set<std::string> with_port = {"insert", "pivot", "approach_vein", "hold", "withdraw"};
   const std::map<std::string, double> sphere_limit = {
@@ -207,7 +207,9 @@ TEST_CASE("vfix run: the retinal vein cannulation demo keeps port, eye and stand
     const Eigen::Quaterniond q(csv.num(i, "frame_eye_qw"), csv.num(i, "frame_eye_qx"), csv.num(i, "frame_eye_qy"),
                                csv.num(i, "frame_eye_qz"));
     REQUIRE((q.toRotationMatrix() - turn).norm() <= 1e-9);
-    REQUIRE((csv.vec(i, "frame_eye_") - (eye - turn * eye)).norm() <= 1e-12);
+    // The translation against the frame's own rotation: the closed-form angle differs by ~1e-11 rad
+    // (t accumulated in the CSV), which the eye's 0.14 m arm would turn into ~1e-12 m.
+    REQUIRE((csv.vec(i, "frame_eye_") - (eye - q.toRotationMatrix() * eye)).norm() <= 1e-12);
     if (phase == "eye_turn") {  // every fixture in the eye frame: measured against the turned eye
       const auto in_base = [&](const Vec3& x) { return eye + turn * (x - eye); };
       turn_largest = std::max(turn_largest, std::abs(theta));
