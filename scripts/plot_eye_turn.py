@@ -16,8 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-PORT = np.array([0.0062, -0.698, -0.0170])
-VEIN = np.array([0.0133435, -0.698, -0.0363342])
+PORT = np.array([0.1262, -0.658, -0.0170])
+VEIN = np.array([0.1333435, -0.658, -0.0363342])
 
 
 def rotation(qw, qx, qy, qz):
