@@ -46,6 +46,7 @@ JointMetric::JointMetric(const RobotModel& model, const CycleConfig& config) {
     inverse_weight_[k] = 1.0 / weight_[k];
     unit_speed_[k] = speed / std::sqrt(w);
   }
+  relative_weight_ = n > 0 ? VecX(weight_ / weight_.maxCoeff()) : VecX(weight_);
   nominal_ = config.posture_nominal.size() == 0 ? middle_of_limits(model) : config.posture_nominal;
   for (int k = 0; k < n; ++k)
     if (!std::isfinite(nominal_[k]))

@@ -19,6 +19,8 @@ class JointMetric {
   double weight(int k) const noexcept { return weight_[k]; }
   /// 1/W_k, set up once so the cycle multiplies instead of dividing [m² or rad²].
   double inverse_weight(int k) const noexcept { return inverse_weight_[k]; }
+  /// W_k / max_j W_j: the proportions the fixed damping λ₀² is applied in when the metric is on [-].
+  double relative_weight(int k) const noexcept { return relative_weight_[k]; }
   /// Tip-speed scale of joint k: the speed of a unit W-step, d_k/√w_k per second [m/s or rad/s].
   double unit_speed(int k) const noexcept { return unit_speed_[k]; }
   /// The step toward the nominal posture this cycle, −k_p·dt·(q − q_nom), capped at d_k
@@ -26,7 +28,7 @@ class JointMetric {
   double posture_step(int k, double q) const noexcept;
 
  private:
-  VecX weight_, inverse_weight_, unit_speed_, nominal_, max_step_;
+  VecX weight_, inverse_weight_, relative_weight_, unit_speed_, nominal_, max_step_;
   double pull_ = 0.0;  // k_p · dt [-]
 };
 

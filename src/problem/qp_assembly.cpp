@@ -106,6 +106,15 @@ void add_singular_damping(const Eigen::Ref<const Matrix3X>& Jv, const CycleConfi
   }
 }
 
+/// λ₀² (`damping`), which keeps a singular or redundant Hessian positive definite. With the
+/// joint metric on it is applied in the metric's proportions, λ₀²·W_k/max W, so it adds to the
+/// metric term instead of competing with it: as λ₀²·I it moved the lift/insertion split of a
+/// z step off the metric's ratio W₆/W₃ by 1.4·10⁻⁴.
+void add_fixed_damping(const JointMetric& metric, const CycleConfig& config, MatX& H) noexcept {
+  const bool in_metric = config.regularization > 0.0;
+  for (int k = 0; k < metric.dof(); ++k) H(k, k) += config.damping * (in_metric ? metric.relative_weight(k) : 1.0);
+}
+
 /// The secondary objective: ε·s_ε·Σ W_k(Δq_k − Δq°_k)² (least joint motion in the metric,
 /// toward the posture target) plus the damping of the weak direction, scaled by the operator
 /// terms' largest curvature in the metric.
@@ -180,8 +189,8 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
                      const std::vector<std::unique_ptr<Fixture>>& fixtures, const CycleBlocks& blocks,
                      const Bounds& bounds, const JointMetric& metric, const Eigen::Ref<const VecX>& q,
                      Objective& objective) noexcept {
-  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2ε·s_εW + 2λ²s·ppᵀ + λ₀²I + 2Σ w BᵀB
-  // (p = J_vᵀu/(σ_min·dt), u the weak direction),
+  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2ε·s_εW + 2λ²s·ppᵀ + λ₀²W/max W + 2Σ w BᵀB
+  // (p = J_vᵀu/(σ_min·dt), u the weak direction; λ₀²I without the metric),
   // g = −2Σ cJᵀΔx^d − 2ε·s_εWΔq° + 2Σ w Bᵀa.
   MatX& H = objective.H;
   VecX& g = objective.g;
@@ -201,7 +210,7 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
   }
   objective.conditioning = analyze_conditioning(Jv, metric, config);
   add_joint_regularization(Jv, metric, config, q, objective);
-  for (int i = 0; i < n; ++i) H(i, i) += config.damping;
+  add_fixed_damping(metric, config, H);
   for (std::size_t f = 0; f < fixtures.size(); ++f) {
     if (fixtures[f]->options().role != FixtureRole::soft) continue;
     const double w2 = 2.0 * fixtures[f]->options().weight;

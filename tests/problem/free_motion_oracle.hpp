@@ -47,7 +47,7 @@ inline double expected_damping(const RobotModel& m, const CycleConfig& c, const 
 }
 
 /// The unconstrained minimizer of Eq. (1) without fixtures and with the joint terms:
-/// H = 2JᵀCJ + 2ε·s_εW + 2λ²s·ppᵀ + λ₀²I, g = −2JᵀCΔx^d − 2ε·s_εWΔq°, s the operator terms'
+/// H = 2JᵀCJ + 2ε·s_εW + 2λ²s·ppᵀ + λ₀²W/max W (λ₀²I with ε = 0), g = −2JᵀCΔx^d − 2ε·s_εWΔq°, s the operator terms'
 /// largest curvature in the metric, s_ε = 2c_p(max(σ_min, σ_t)·dt)² the weakest translational
 /// direction's, p = J_vᵀu/(σ_min·dt) with u that direction (only it is damped).
 inline VecX expected_free_step(const RobotModel& m, const CycleConfig& c, const VecX& q, const OperatorInput& in) {
@@ -72,8 +72,9 @@ inline VecX expected_free_step(const RobotModel& m, const CycleConfig& c, const 
   const double eps = c.regularization * 2 * c.position_weight * sigma * sigma;
   const VecX p = Jv.transpose() * sv.u / (sv.min * c.dt);
   H += 2 * scale * expected_damping(m, c, s) * p * p.transpose();
+  const double w_max = W.maxCoeff();
   for (int k = 0; k < n; ++k) {
-    H(k, k) += 2 * W[k] * eps + c.damping;
+    H(k, k) += 2 * W[k] * eps + c.damping * (c.regularization > 0.0 ? W[k] / w_max : 1.0);
     g[k] -= 2 * W[k] * eps * target[k];
   }
   return H.ldlt().solve(-g);

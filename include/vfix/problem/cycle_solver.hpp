@@ -64,7 +64,7 @@ struct CycleConfig {
   SolveMode mode = SolveMode::linear;
   double position_weight = 1.0;      ///< c for the tip displacement [1/m²]
   double orientation_weight = 0.01;  ///< c for the rotation [1/rad²]
-  double damping = 1e-8;             ///< λ², added to the Hessian (singular/redundant arms)
+  double damping = 1e-8;             ///< λ₀², added to the Hessian (λ₀²W_k/max W with the joint metric on)
   double velocity_scale = 1.0;       ///< fraction of the URDF velocity limits used
   double step_norm_max = 0.0;        ///< ‖Δq‖ bound; ≤ 0: none
   double dead_band = 0.0;            ///< ‖Δq‖ below this is sent as zero
