@@ -67,8 +67,9 @@ TEST_CASE("liveness: nonlinear mode falls back to the exact form when SLSQP fail
   // ended numerical_error / infeasible on the shifted problem of the ‖Δq‖ bound, and the
   // cycle held with solver_failure; the unshifted solve and the re-solves already fell back.
   check_no_feasible_hold(7413, 10);
-  // Case 17847: the same with step_norm_max 1.5e-7 and a dot 3e-6 m wide.
-  check_no_feasible_hold(17847, 6);
+  // Case 17847: the same with step_norm_max 1.5e-7 and a dot 3e-6 m wide (5 cycles with the zero
+  // step feasible since λ₀² is applied in the joint metric's proportions; 6 before).
+  check_no_feasible_hold(17847, 5);
 }
 
 TEST_CASE("liveness: a step with a large second-order error is shortened by its measured growth",
