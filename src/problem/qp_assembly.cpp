@@ -70,20 +70,64 @@ void add_soft_block(const ConstraintBlock& blk, double w2, Objective& objective)
   }
 }
 
-/// The secondary objective: ε·s·Σ W_k(Δq_k − Δq°_k)² (least joint motion in the metric, toward
-/// the posture target) plus the damped-least-squares term λ²·s·Σ W_k Δq_k², with s the operator
-/// terms' largest curvature in the metric so that both scale with the task.
-void add_joint_regularization(const JointMetric& metric, const CycleConfig& config, const Eigen::Ref<const VecX>& q,
-                              double damping, Objective& objective) noexcept {
-  if (config.regularization == 0.0 && damping == 0.0) return;  // off: the objective of Eq. (1) as it was
-  const int n = metric.dof();
+/// The operator terms' largest curvature in the joint metric, max_k H_kk/W_k (1 without one).
+double largest_metric_curvature(const JointMetric& metric, const Objective& objective) noexcept {
   double s = 0.0;
-  for (int k = 0; k < n; ++k) s = std::max(s, objective.H(k, k) / metric.weight(k));
-  if (!(s > 0.0)) s = 1.0;  // no operator term: the metric alone picks the step
-  for (int k = 0; k < n; ++k) {
-    const double w = 2.0 * s * metric.weight(k);
-    objective.H(k, k) += w * (config.regularization + damping);
-    objective.g[k] -= w * config.regularization * metric.posture_step(k, q[k]);
+  for (int k = 0; k < metric.dof(); ++k) s = std::max(s, objective.H(k, k) * metric.inverse_weight(k));
+  return s > 0.0 ? s : 1.0;  // no operator term: the metric alone picks the step
+}
+
+/// The curvature the regularization is scaled by: the task's along its weakest translational
+/// direction, 2·c_p·(σ·dt)² in the metric with σ = max(σ_min, σ_t) (σ_t the damping's
+/// threshold, below which the damping decides), so that ε costs that direction about the
+/// fraction ε of its motion. Scaled to the largest curvature instead, it cost
+/// ε·(σ_max/σ_min)²: 0.18 % of the plane-VF test's in-plane motion at ε = 10⁻⁷.
+double regularization_scale(const JointMetric& metric, const CycleConfig& config, const Objective& objective) noexcept {
+  const TaskConditioning& c = objective.conditioning;
+  const double sigma = std::max(c.sigma_min, config.singular_threshold * c.sigma_max) * config.dt;
+  if (config.position_weight > 0.0 && sigma > 0.0) return 2.0 * config.position_weight * sigma * sigma;
+  return largest_metric_curvature(metric, objective);
+}
+
+/// The damped-least-squares term of the weak direction u alone: λ²·s·α², α the step's
+/// component along u's right singular vector in the metric, α = uᵀJ_vΔq/(σ_min·dt). Damping
+/// every direction instead (λ²·s·Σ W_k Δq_k²) cut the other weak directions as well: from the
+/// stretched retinal robot a 1 mm/s z motion reached the tip at 9.7 %.
+void add_singular_damping(const Eigen::Ref<const Matrix3X>& Jv, const CycleConfig& config, double s,
+                          Objective& objective) noexcept {
+  const TaskConditioning& c = objective.conditioning;
+  const double sigma = c.sigma_min * config.dt;
+  if (c.damping == 0.0 || !(sigma > 0.0)) return;
+  const double w = 2.0 * c.damping * s / (sigma * sigma);
+  const int n = static_cast<int>(Jv.cols());
+  for (int i = 0; i < n; ++i) {
+    const double ri = c.weak_direction.dot(Jv.col(i));
+    for (int j = 0; j < n; ++j) objective.H(i, j) += w * ri * c.weak_direction.dot(Jv.col(j));
+  }
+}
+
+/// λ₀² (`damping`), which keeps a singular or redundant Hessian positive definite. With the
+/// joint metric on it is applied in the metric's proportions, λ₀²·W_k/max W, so it adds to the
+/// metric term instead of competing with it: as λ₀²·I it moved the lift/insertion split of a
+/// z step off the metric's ratio W₆/W₃ by 1.4·10⁻⁴.
+void add_fixed_damping(const JointMetric& metric, const CycleConfig& config, MatX& H) noexcept {
+  const bool in_metric = config.regularization > 0.0;
+  for (int k = 0; k < metric.dof(); ++k) H(k, k) += config.damping * (in_metric ? metric.relative_weight(k) : 1.0);
+}
+
+/// The secondary objective: ε·s_ε·Σ W_k(Δq_k − Δq°_k)² (least joint motion in the metric,
+/// toward the posture target) plus the damping of the weak direction, scaled by the operator
+/// terms' largest curvature in the metric.
+void add_joint_regularization(const Eigen::Ref<const Matrix3X>& Jv, const JointMetric& metric,
+                              const CycleConfig& config, const Eigen::Ref<const VecX>& q,
+                              Objective& objective) noexcept {
+  if (config.regularization == 0.0 && objective.conditioning.damping == 0.0) return;  // off: Eq. (1) as it was
+  const double eps = config.regularization * regularization_scale(metric, config, objective);
+  add_singular_damping(Jv, config, largest_metric_curvature(metric, objective), objective);
+  for (int k = 0; k < metric.dof(); ++k) {
+    const double w = 2.0 * metric.weight(k) * eps;
+    objective.H(k, k) += w;
+    objective.g[k] -= w * metric.posture_step(k, q[k]);
   }
 }
 
@@ -145,8 +189,9 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
                      const std::vector<std::unique_ptr<Fixture>>& fixtures, const CycleBlocks& blocks,
                      const Bounds& bounds, const JointMetric& metric, const Eigen::Ref<const VecX>& q,
                      Objective& objective) noexcept {
-  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2s(ε + λ²)W + λ₀²I + 2Σ w BᵀB,
-  // g = −2Σ cJᵀΔx^d − 2sεWΔq° + 2Σ w Bᵀa.
+  // Σ c‖JΔq − Δx^d‖² + joint terms + soft terms: H = 2Σ cJᵀJ + 2ε·s_εW + 2λ²s·ppᵀ + λ₀²W/max W + 2Σ w BᵀB
+  // (p = J_vᵀu/(σ_min·dt), u the weak direction; λ₀²I without the metric),
+  // g = −2Σ cJᵀΔx^d − 2ε·s_εWΔq° + 2Σ w Bᵀa.
   MatX& H = objective.H;
   VecX& g = objective.g;
   const int n = static_cast<int>(s.jacobian.cols());
@@ -164,8 +209,8 @@ void build_objective(const ToolState& s, const OperatorInput& input, const Cycle
     g[i] = -cp * Jv.col(i).dot(dx) - cr * Jw.col(i).dot(dw);
   }
   objective.conditioning = analyze_conditioning(Jv, metric, config);
-  add_joint_regularization(metric, config, q, objective.conditioning.damping, objective);
-  for (int i = 0; i < n; ++i) H(i, i) += config.damping;
+  add_joint_regularization(Jv, metric, config, q, objective);
+  add_fixed_damping(metric, config, H);
   for (std::size_t f = 0; f < fixtures.size(); ++f) {
     if (fixtures[f]->options().role != FixtureRole::soft) continue;
     const double w2 = 2.0 * fixtures[f]->options().weight;
