@@ -15,7 +15,8 @@ int main() {
   // 1. The robot, from the shipped URDF (base_link → tool_tip, 6 DOF).
   const RobotModel robot = load_urdf_file(VFIX_DATA_DIR "/urdf/retinal_robot.urdf", "tool_tip");
   VecX q = VecX::Zero(robot.dof());
-  q[3] = -20.0 * M_PI / 180.0;  // RCM pitch −20°
+  q[0] = 0.6435, q[1] = -0.6435;  // the elbow bent: q = 0 is singular (docs/kinematics.md)
+  q[3] = -20.0 * M_PI / 180.0;    // RCM pitch −20°
 
   // Where the tool is: the port 8 mm behind the tip on the shaft, the eye centre beyond it.
   KinematicsWorkspace ws(robot);
