@@ -123,35 +123,66 @@ class ParsedUrdf {
   urdf::ModelInterfaceSharedPtr model_;
 };
 
-urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& source) {
-  // console_bridge's handler is process-global: one parse at a time swaps it.
-  static std::mutex mutex;
-  const std::lock_guard<std::mutex> lock(mutex);
-  CaptureHandler capture;
-  console_bridge::useOutputHandler(&capture);
+/// What one urdfdom parse gave: the model, or why there is none.
+struct UrdfParse {
   urdf::ModelInterfaceSharedPtr model;
+  std::string why;
+};
+
+/// One urdfdom parse. `capture`: its messages are collected for `why`; otherwise console_bridge
+/// is silenced, so that no message is formatted at all.
+UrdfParse parse_once(const std::string& text, bool capture) {
+  CaptureHandler handler;
+  console_bridge::useOutputHandler(&handler);
+  const console_bridge::LogLevel level = console_bridge::getLogLevel();
+  if (!capture) console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  UrdfParse out;
   std::string exception_text;
   try {
-    // TinyXML 1 (under urdfdom) compares entity names with strncmp past the end of a text
-    // that ends inside an entity ("...&am"): an out-of-bounds read found by fuzzing. Trailing
-    // spaces, which XML ignores after the root element, keep that read inside the buffer.
-    // Without a byte-order mark or an encoding declaration TinyXML decodes character
-    // references as single bytes ("&#xE4;" -> 0xE4, "&#x20AC;" -> 0xAC): the mark makes it
-    // read the text as UTF-8, which is what names must be (names.hpp).
-    const std::string_view bom = "\xEF\xBB\xBF";
-    model = urdf::parseURDF((xml.starts_with(bom) ? std::string() : std::string(bom)) + xml + std::string(16, ' '));
+    out.model = urdf::parseURDF(text);
   } catch (const std::exception& e) {
     exception_text = e.what();
   } catch (...) {
     exception_text = "unknown exception from urdfdom";
   }
+  console_bridge::setLogLevel(level);
   console_bridge::restorePreviousOutputHandler();
-  if (!model) {
-    std::string why = capture.summary();
-    if (!exception_text.empty()) why = exception_text + "; " + why;
+  out.why = handler.summary();
+  if (!exception_text.empty()) out.why = exception_text + "; " + out.why;
+  return out;
+}
+
+/// The text with every '%' read as '?' and every character reference ("&#37;" is a '%' too)
+/// left undecoded as "?#...": nothing in it can become a printf directive.
+std::string without_format_directives(std::string text) {
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (text[i] == '%' || (text[i] == '&' && i + 1 < text.size() && text[i + 1] == '#')) text[i] = '?';
+  return text;
+}
+
+urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& source) {
+  // console_bridge's handler and level are process-global: one parse at a time swaps them.
+  static std::mutex mutex;
+  const std::lock_guard<std::mutex> lock(mutex);
+  // TinyXML 1 (under urdfdom) compares entity names with strncmp past the end of a text that
+  // ends inside an entity ("...&am"): an out-of-bounds read found by fuzzing. Trailing spaces,
+  // which XML ignores after the root element, keep that read inside the buffer. Without a
+  // byte-order mark or an encoding declaration TinyXML decodes character references as single
+  // bytes ("&#xE4;" -> 0xE4, "&#x20AC;" -> 0xAC): the mark makes it read the text as UTF-8,
+  // which is what names must be (names.hpp).
+  const std::string_view bom = "\xEF\xBB\xBF";
+  const std::string text = (xml.starts_with(bom) ? std::string() : std::string(bom)) + xml + std::string(16, ' ');
+  // urdfdom passes some values to printf as the format itself (a mass of "%s%s..." reads
+  // arguments that were never passed: a crash found by fuzzing). So the model comes from a
+  // silent parse, and the reasons for a failure from a copy in which no value can be a format.
+  UrdfParse parsed = parse_once(text, false);
+  if (!parsed.model) {
+    const std::string safe = without_format_directives(text);
+    std::string why = parse_once(safe, true).why;
+    if (safe != text) why += " (read with '%' and '&#' as '?')";
     fail(source, "not a valid URDF: " + why);
   }
-  return model;
+  return parsed.model;
 }
 
 std::vector<std::string> all_link_names(const urdf::ModelInterface& model) {

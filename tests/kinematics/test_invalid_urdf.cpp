@@ -336,3 +336,46 @@ TEST_CASE("urdfdom's console output is captured, not printed") {
   CHECK(threw);
   CHECK(size == 0);
 }
+
+TEST_CASE("values urdfdom would pass to printf as a format neither crash nor hide the reason") {
+  // urdfdom formats some unparsable values as the printf format itself: each "%s" then reads a
+  // pointer that was never passed. Enough of them crash an unguarded parse.
+  std::string directives;
+  for (int i = 0; i < 40; ++i) directives += "%s";
+  const std::string as_references = "&#37;s&#x25;s&#37;n";
+  SECTION("an unparsable joint limit is rejected with urdfdom's reason") {
+    for (const std::string& value : {directives + "%n", as_references}) {
+      INFO(value);
+      try {
+        J2 j2;
+        j2.limit = "<limit lower=\"" + value + "\" upper=\"1\" velocity=\"1\" effort=\"1\"/>";
+        (void)load_urdf_string(chain(j2), "c", "", "case.urdf");
+        FAIL_CHECK("accepted");
+      } catch (const std::invalid_argument& e) {
+        const std::string msg = e.what();
+        INFO(msg);
+        CHECK(msg.rfind("case.urdf: not a valid URDF: ", 0) == 0);
+        CHECK_THAT(msg, Catch::Contains("is not a valid float"));
+        CHECK_THAT(msg, Catch::Contains("read with '%' and '&#' as '?'"));
+      }
+    }
+  }
+  SECTION("an unparsable inertial or visual off the kinematics loads") {
+    for (const std::string& value : {directives, as_references}) {
+      INFO(value);
+      const std::string body = "<inertial><mass value=\"" + value + "\"/></inertial><visual><origin xyz=\"" + value +
+                               " 0 0\"/><geometry><box size=\"1 1 1\"/></geometry></visual>";
+      const std::string links = "<link name=\"d\">" + body + "</link>";
+      const std::string joints =
+          "<joint name=\"j3\" type=\"fixed\"><parent link=\"c\"/><child link=\"d\"/></joint>";
+      CHECK(load_urdf_string(chain(J2{}, links, joints), "d").dof() == 2);
+    }
+  }
+  SECTION("a name with '%' is a name") {
+    const RobotModel m = load_urdf_string(chain(J2{}, "<link name=\"tip 100%s\"/>",
+                                                "<joint name=\"j%n\" type=\"fixed\"><parent link=\"c\"/>"
+                                                "<child link=\"tip 100%s\"/></joint>"),
+                                          "tip 100%s");
+    CHECK(m.tip_link() == "tip 100%s");
+  }
+}
