@@ -366,8 +366,7 @@ TEST_CASE("values urdfdom would pass to printf as a format neither crash nor hid
       const std::string body = "<inertial><mass value=\"" + value + "\"/></inertial><visual><origin xyz=\"" + value +
                                " 0 0\"/><geometry><box size=\"1 1 1\"/></geometry></visual>";
       const std::string links = "<link name=\"d\">" + body + "</link>";
-      const std::string joints =
-          "<joint name=\"j3\" type=\"fixed\"><parent link=\"c\"/><child link=\"d\"/></joint>";
+      const std::string joints = "<joint name=\"j3\" type=\"fixed\"><parent link=\"c\"/><child link=\"d\"/></joint>";
       CHECK(load_urdf_string(chain(J2{}, links, joints), "d").dof() == 2);
     }
   }
