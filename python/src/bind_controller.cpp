@@ -5,6 +5,7 @@
 
 #include "bindings.hpp"
 #include "controller_py.hpp"
+#include "frame_series.hpp"
 
 namespace vfix::python {
 namespace {
@@ -43,13 +44,16 @@ py::dict counters(const ControllerCounters& c) {
   return d;
 }
 
-/// `cycles` cycles with the same operator input, stamped fresh, without the GIL.
+/// `cycles` cycles with the same operator input, stamped fresh, without the GIL. With
+/// frame_poses, the cycle solver's frames are set to cycle k's before cycle k (frame_series.hpp).
 py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, const py::handle& angular,
-             const py::handle& frame) {
+             const py::handle& frame, const py::handle& frame_poses, const py::handle& frame_twists) {
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));
   const ControllerClaim claim(self);
   Controller& c = self.get();
   const OperatorInput input = operator_input(linear, angular, frame);
+  CycleSolver& solver = c.cycle_solver();
+  const FrameSeries frames(frame_poses, frame_twists, cycles, solver.frame_count(), solver.config().dt);
   const int n = static_cast<int>(c.limits().lower.size());
   const auto nf = static_cast<Eigen::Index>(self.labels()->names.size());
   const Eigen::Index count = static_cast<Eigen::Index>(cycles);
@@ -59,9 +63,13 @@ py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, 
   std::vector<ControlStatus> status(static_cast<std::size_t>(count));
   {
     py::gil_scoped_release unlocked;
-    Eigen::Index k = 0;
+    Eigen::Index k = 0, next = 0;
     c.run(
-        cycles, [&](double) { return input; },
+        cycles,
+        [&](double) {
+          if (frames.given()) solver.set_frames(frames.at(next++));
+          return input;
+        },
         [&](const CycleTelemetry& t) {
           time[k] = t.time_s;
           solve[k] = t.solve_time_s;
@@ -85,6 +93,7 @@ py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, 
   out["residuals"] = residuals;
   out["solve_time_s"] = solve;
   out["cycle_time_s"] = wall;
+  frames.report(out);
   return out;
 }
 
@@ -157,8 +166,11 @@ void bind_controller_class(py::module_& m) {
           "One cycle with the operator's wanted motion (in moving frame `frame`, an index; None: the base; the "
           "frames are the cycle solver's set_frames); input_time [s] stamps the input (default: now, fresh)")
       .def("run", &run, py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(),
-           py::arg("angular") = py::none(), py::arg("frame") = py::none(),
-           "`cycles` cycles with the same input, without the GIL: dict of per-cycle arrays")
+           py::arg("angular") = py::none(), py::arg("frame") = py::none(), py::arg("frame_poses") = py::none(),
+           py::arg("frame_twists") = py::none(),
+           "`cycles` cycles with the same input, without the GIL: dict of per-cycle arrays. `frame_poses` "
+           "(cycles, frame_count, 4, 4) and `frame_twists` as in CycleSolver.run: the cycle solver's frames "
+           "(set_frames) before each cycle; they stay set after the run")
       .def_property_readonly("counters", [](PyController& c) { return counters(c.get().counters()); })
       .def_property_readonly("telemetry", [](PyController& c) { return snapshot(c.get().telemetry(), c.labels()); })
       .def_property_readonly("faulted", [](PyController& c) { return c.get().faulted(); })

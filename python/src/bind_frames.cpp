@@ -12,15 +12,9 @@ namespace {
 /// The homogeneous 4×4 matrix of a pose.
 Eigen::Matrix4d matrix_of(const Pose& p) { return p.matrix(); }
 
-/// A 4×4 [R p; 0 0 0 1]; the bottom row must be exactly that (the rotation is the cycle's to judge).
+/// FrameState.pose from a 4×4 matrix.
 Pose pose_of(py::handle obj) {
-  const MatX m = to_matrix(obj, "FrameState.pose", 4, 4, false);
-  if (!(m.row(3).head<3>().isZero(0.0) && m(3, 3) == 1.0))
-    fail("FrameState.pose: expected a homogeneous 4x4 matrix with the bottom row [0, 0, 0, 1]");
-  Pose p = Pose::Identity();
-  p.linear() = m.topLeftCorner<3, 3>();
-  p.translation() = m.topRightCorner<3, 1>();
-  return p;
+  return homogeneous_pose(to_matrix(obj, "FrameState.pose", 4, 4, false), "FrameState.pose");
 }
 
 void bind_frame_setup(py::module_& m) {
@@ -91,6 +85,15 @@ void frame_states(py::handle frames, int count, std::vector<FrameState>& buffer)
       fail("frames[" + std::to_string(i) + "]: expected a vfix.FrameState, got " + describe(f));
     buffer[static_cast<std::size_t>(i)] = f.cast<const FrameState&>();
   }
+}
+
+Pose homogeneous_pose(const Eigen::Matrix4d& m, std::string_view who) {
+  if (!(m.row(3).head<3>().isZero(0.0) && m(3, 3) == 1.0))
+    fail(std::string(who) + ": expected a homogeneous 4x4 matrix with the bottom row [0, 0, 0, 1]");
+  Pose p = Pose::Identity();
+  p.linear() = m.topLeftCorner<3, 3>();
+  p.translation() = m.topRightCorner<3, 1>();
+  return p;
 }
 
 int input_frame(py::handle frame) { return frame.is_none() ? kBaseFrame : to_int(frame, "frame"); }
