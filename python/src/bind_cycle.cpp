@@ -197,6 +197,8 @@ void bind_config(py::module_& m) {
             "sigma_min/sigma_max below which the step is damped")
       .real("singular_damping", &CycleConfig::singular_damping, "relative lambda^2 at sigma_min = 0")
       .real("limit_zone", &CycleConfig::limit_zone, "velocity-damper zone before each limit, fraction of the range")
+      .boolean("exact_boundary_cuts", &CycleConfig::exact_boundary_cuts,
+               "exact mode: a violated ball's cut where the QP's minimum on the ball lies (False: at v/|v|)")
       .finish();
 }
 

@@ -200,6 +200,7 @@ class CycleConfig:
     singular_threshold: float
     singular_damping: float
     limit_zone: float
+    exact_boundary_cuts: bool
     def __init__(self, **fields: Any) -> None: ...
 
 class ToolState:
