@@ -45,15 +45,18 @@ py::dict counters(const ControllerCounters& c) {
 }
 
 /// `cycles` cycles with the same operator input, stamped fresh, without the GIL. With
-/// frame_poses, the cycle solver's frames are set to cycle k's before cycle k (frame_series.hpp).
+/// frame_poses or motions, the cycle solver's frames are set to cycle k's before cycle k
+/// (frame_series.hpp), the motions' at the cycle's start on the controller's clock + dt.
 py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, const py::handle& angular,
-             const py::handle& frame, const py::handle& frame_poses, const py::handle& frame_twists) {
+             const py::handle& frame, const py::handle& frame_poses, const py::handle& frame_twists,
+             const py::handle& motions) {
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));
   const ControllerClaim claim(self);
   Controller& c = self.get();
   const OperatorInput input = operator_input(linear, angular, frame);
   CycleSolver& solver = c.cycle_solver();
-  const FrameSeries frames(frame_poses, frame_twists, cycles, solver.frame_count(), solver.config().dt);
+  const double dt = solver.config().dt;
+  FrameSeries frames(FrameArgs{frame_poses, frame_twists, motions}, cycles, solver.frame_count(), dt);
   const int n = static_cast<int>(c.limits().lower.size());
   const auto nf = static_cast<Eigen::Index>(self.labels()->names.size());
   const Eigen::Index count = static_cast<Eigen::Index>(cycles);
@@ -66,8 +69,8 @@ py::dict run(PyController& self, std::int64_t cycles, const py::handle& linear, 
     Eigen::Index k = 0, next = 0;
     c.run(
         cycles,
-        [&](double) {
-          if (frames.given()) solver.set_frames(frames.at(next++));
+        [&](double t) {
+          if (frames.given()) solver.set_frames(frames.at(next++, t + dt));
           return input;
         },
         [&](const CycleTelemetry& t) {
@@ -165,12 +168,14 @@ void bind_controller_class(py::module_& m) {
           py::arg("input_time") = py::none(), py::arg("frame") = py::none(),
           "One cycle with the operator's wanted motion (in moving frame `frame`, an index; None: the base; the "
           "frames are the cycle solver's set_frames); input_time [s] stamps the input (default: now, fresh)")
-      .def("run", &run, py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(),
-           py::arg("angular") = py::none(), py::arg("frame") = py::none(), py::arg("frame_poses") = py::none(),
-           py::arg("frame_twists") = py::none(),
-           "`cycles` cycles with the same input, without the GIL: dict of per-cycle arrays. `frame_poses` "
-           "(cycles, frame_count, 4, 4) and `frame_twists` as in CycleSolver.run: the cycle solver's frames "
-           "(set_frames) before each cycle; they stay set after the run")
+      .def(
+          "run", &run, py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(),
+          py::arg("angular") = py::none(), py::arg("frame") = py::none(), py::arg("frame_poses") = py::none(),
+          py::arg("frame_twists") = py::none(), py::arg("motions") = py::none(),
+          "`cycles` cycles with the same input, without the GIL: dict of per-cycle arrays. `frame_poses` "
+          "(cycles, frame_count, 4, 4) and `frame_twists`, or `motions`, as in CycleSolver.run (the motions' time: the "
+          "cycle's start on the controller's clock + dt): the cycle solver's frames (set_frames) before each cycle; "
+          "they stay set after the run")
       .def_property_readonly("counters", [](PyController& c) { return counters(c.get().counters()); })
       .def_property_readonly("telemetry", [](PyController& c) { return snapshot(c.get().telemetry(), c.labels()); })
       .def_property_readonly("faulted", [](PyController& c) { return c.get().faulted(); })

@@ -70,16 +70,20 @@ PyCycleResult step(PyCycleSolver& self, const py::handle& q, const py::handle& l
 }
 
 /// `cycles` cycles on an ideal loopback (q <- q + dq), without the GIL; per-cycle records.
-/// With frame_poses, cycle k is given the frames' states of cycle k (frame_series.hpp).
+/// With frame_poses or motions, cycle k is given the frames' states of cycle k (frame_series.hpp),
+/// the motions' at start_time + (k + 1) dt.
 py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::handle& linear, const py::handle& angular,
-             const py::handle& frame, const py::handle& frame_poses, const py::handle& frame_twists) {
+             const py::handle& frame, const py::handle& frame_poses, const py::handle& frame_twists,
+             const py::handle& motions, const py::handle& start_time) {
   const UseFlag::Claim claim(self.in_use, "CycleSolver");
   CycleSolver& s = self.solver();
   const int n = s.model().dof(), nf = s.fixture_count();
   if (cycles < 0) fail("cycles: expected a count >= 0, got " + std::to_string(cycles));
   VecX q = to_vector(q0, "q", n);
   const OperatorInput input = operator_input(linear, angular, frame);
-  const FrameSeries frames(frame_poses, frame_twists, cycles, s.frame_count(), s.config().dt);
+  const double dt = s.config().dt, start = to_double(start_time, "start_time");
+  if (!std::isfinite(start)) fail("start_time: expected a finite time [s], got " + describe(start_time));
+  FrameSeries frames(FrameArgs{frame_poses, frame_twists, motions}, cycles, s.frame_count(), dt);
   MatX qs(n, cycles), tips(3, cycles), axes(3, cycles), res(nf, cycles);
   VecX solve(cycles), wall(cycles);
   std::vector<CycleStatus> status(static_cast<std::size_t>(cycles));
@@ -87,7 +91,8 @@ py::dict run(PyCycleSolver& self, const py::handle& q0, int cycles, const py::ha
     py::gil_scoped_release unlocked;
     for (int k = 0; k < cycles; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      const CycleResult& r = frames.given() ? s.step(q, input, frames.at(k)) : s.step(q, input);
+      const CycleResult& r =
+          frames.given() ? s.step(q, input, frames.at(k, start + static_cast<double>(k + 1) * dt)) : s.step(q, input);
       wall[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       q += r.dq;
       qs.col(k) = q;
@@ -305,12 +310,14 @@ void bind_cycle(py::module_& m) {
            "for NaN or a bad pose: the status says invalid_input.")
       .def("run", &run, py::arg("q"), py::arg("cycles"), py::kw_only(), py::arg("linear") = py::none(),
            py::arg("angular") = py::none(), py::arg("frame") = py::none(), py::arg("frame_poses") = py::none(),
-           py::arg("frame_twists") = py::none(),
+           py::arg("frame_twists") = py::none(), py::arg("motions") = py::none(), py::arg("start_time") = 0.0,
            "`cycles` cycles on an ideal loopback (q <- q + dq) with the same input each cycle, without the GIL: dict "
            "of per-cycle arrays q, tip, axis, status, residuals, solve_time_s, cycle_time_s. The frames: those of "
            "set_frames, or per cycle `frame_poses` (cycles, frame_count, 4, 4), each frame's pose in the base at "
            "t_k + dt, with `frame_twists` (cycles, frame_count, 6: linear [m/s] then angular [rad/s]; None: by "
-           "differences of consecutive poses over dt); the dict then holds the frame_poses and frame_twists used")
+           "differences of consecutive poses over dt), or `motions` (one vfix.FrameMotion per frame, cycle k "
+           "given its state at start_time + (k + 1) dt [s]); the dict then holds the frame_poses and frame_twists "
+           "used")
       .def(
           "set_frames",
           [](PyCycleSolver& self, const py::handle& frames) {

@@ -101,6 +101,7 @@ int input_frame(py::handle frame) { return frame.is_none() ? kBaseFrame : to_int
 void bind_frames(py::module_& m) {
   bind_frame_setup(m);
   bind_frame_state(m);
+  bind_frame_motion(m);
 }
 
 }  // namespace vfix::python

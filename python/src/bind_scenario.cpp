@@ -164,6 +164,14 @@ void bind_scenario(py::module_& m) {
             return names;
           },
           "names of the moving frames (frames:), in order: frame i of a FrameSetup")
+      .def_property_readonly(
+          "frame_motions",
+          [](const Scenario& s) {
+            py::list motions;
+            for (const FrameSpec& f : s.frames) motions.append(py::cast(f.motion));
+            return motions;
+          },
+          "the vfix.FrameMotion of each frame (frames: motion:), in order, for run(motions=); trackers left out")
       .def(
           "frame_setup",
           [](const Scenario& s, const py::handle& phase) {

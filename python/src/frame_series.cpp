@@ -33,19 +33,45 @@ py::array_t<double> series_array(py::handle obj, const char* name, Eigen::Index 
 
 }  // namespace
 
-FrameSeries::FrameSeries(py::handle poses, py::handle twists, Eigen::Index cycles, int frames, double dt)
+FrameSeries::FrameSeries(const FrameArgs& args, Eigen::Index cycles, int frames, double dt)
     : cycles_(cycles), frames_(frames) {
-  if (poses.is_none()) {
-    if (!twists.is_none()) fail("frame_twists: given without frame_poses (the twists go with the poses)");
-    return;
-  }
+  if (!args.motions.is_none() && !args.poses.is_none())
+    fail("motions: give frame_poses or motions, not both (the motions give the poses)");
+  if (!args.twists.is_none() && args.poses.is_none())
+    fail("frame_twists: given without frame_poses (the twists go with the poses)");
+  if (args.poses.is_none() && args.motions.is_none()) return;
   given_ = true;
   states_.resize(static_cast<std::size_t>(cycles_ * frames_));
-  read_poses(series_array(poses, "frame_poses", cycles_, frames_, {4, 4}, ", 4, 4"));
-  if (twists.is_none())
+  if (!args.motions.is_none()) {
+    read_motions(args.motions);
+    return;
+  }
+  read_poses(series_array(args.poses, "frame_poses", cycles_, frames_, {4, 4}, ", 4, 4"));
+  if (args.twists.is_none())
     estimate_twists(dt);
   else
-    read_twists(series_array(twists, "frame_twists", cycles_, frames_, {6}, ", 6"));
+    read_twists(series_array(args.twists, "frame_twists", cycles_, frames_, {6}, ", 6"));
+}
+
+void FrameSeries::read_motions(py::handle motions) {
+  if (!py::isinstance<py::sequence>(motions) || py::isinstance<py::str>(motions))
+    fail("motions: expected a list of vfix.FrameMotion (one per moving frame), got " + describe(motions));
+  const auto seq = py::reinterpret_borrow<py::sequence>(motions);
+  if (static_cast<Eigen::Index>(seq.size()) != frames_)
+    fail("motions: expected " + std::to_string(frames_) + " vfix.FrameMotion (one per moving frame), got " +
+         std::to_string(seq.size()));
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const std::string who = "motions[" + std::to_string(i) + "]";
+    if (!py::isinstance<FrameMotionSettings>(seq[i]))
+      fail(who + ": expected a vfix.FrameMotion, got " + describe(seq[i]));
+    motions_.push_back(frame_motion(seq[i].cast<const FrameMotionSettings&>(), who));
+  }
+}
+
+std::span<const FrameState> FrameSeries::at(Eigen::Index k, double t_reached) noexcept {
+  FrameState* states = states_.data() + k * frames_;
+  for (std::size_t i = 0; i < motions_.size(); ++i) states[i] = motions_[i].at(t_reached);
+  return {states, static_cast<std::size_t>(frames_)};
 }
 
 void FrameSeries::read_poses(const py::array_t<double>& poses) {

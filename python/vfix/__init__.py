@@ -22,6 +22,7 @@ from ._vfix import (  # noqa: F401  (the public API)
     PortRcm,
     FrameSetup,
     FrameState,
+    FrameMotion,
     ToolState,
     CycleConfig,
     CycleResult,

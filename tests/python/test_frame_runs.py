@@ -179,11 +179,18 @@ def test_bad_frame_arrays_are_named_with_the_expected_shape(eye, call):
     assert run(frame_poses=poses.tolist())["status"] == ["ok"] * 5  # nested lists are arrays too
 
 
-def test_cycle_config_binds_every_field_the_stub_declares():
+def test_every_settings_class_binds_the_fields_the_stub_declares():
     tree = ast.parse((ROOT / "python" / "vfix" / "__init__.pyi").read_text())
-    stub = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "CycleConfig")
-    declared = [n.target.id for n in stub.body if isinstance(n, ast.AnnAssign) and n.target.id != "fields"]
-    assert declared == vfix.CycleConfig.fields
+    checked = []
+    for stub in (n for n in tree.body if isinstance(n, ast.ClassDef)):
+        declared = [n.target.id for n in stub.body if isinstance(n, ast.AnnAssign)]
+        if "fields" not in declared:
+            continue
+        declared.remove("fields")
+        assert declared == getattr(vfix, stub.name).fields, stub.name
+        checked.append(stub.name)
+    assert {"CycleConfig", "FrameMotion", "FrameState", "FrameSetup"} <= set(checked)
+    assert "exact_boundary_cuts" in vfix.CycleConfig.fields
 
 
 def test_exact_boundary_cuts_reach_the_solver(retinal, rng):
@@ -210,3 +217,93 @@ def test_exact_boundary_cuts_reach_the_solver(retinal, rng):
     assert rounds[False] >= 2.0 * rounds[True]
     with pytest.raises(ValueError, match="CycleConfig.exact_boundary_cuts: expected True or False"):
         vfix.CycleConfig(exact_boundary_cuts=1)
+
+
+def eye_motion(eye):
+    return vfix.FrameMotion(kind="rotate", center=eye.centre, axis=2 * eye.turn_axis, amplitude=AMPLITUDE,
+                            frequency=FREQUENCY)
+
+
+def test_motions_give_the_closed_form_states_per_cycle(eye):
+    motion = eye_motion(eye)
+    for t in (0.0, 0.3, 1.7):
+        r, origin, linear, angular = eye.pose(t)
+        s = motion.state(t)
+        np.testing.assert_allclose(s.rotation, r, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(s.translation, origin, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(np.concatenate([s.linear, s.angular]), np.concatenate([linear, angular]),
+                                   rtol=0, atol=1e-15)
+    cycles = 300
+    run = solver(eye).run(eye.q0, cycles, frame=0, motions=[motion], start_time=0.5)
+    poses, twists = eye_series(eye, cycles, start=0.5)  # cycle k at start_time + (k + 1) dt
+    np.testing.assert_allclose(run["frame_poses"], poses, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(run["frame_twists"], twists, rtol=0, atol=1e-15)
+    again = solver(eye).run(eye.q0, cycles, frame=0, frame_poses=run["frame_poses"], frame_twists=run["frame_twists"])
+    assert_same_run(run, {k: again[k] for k in ("q", "tip", "axis", "status", "residuals")})
+
+
+def test_port_rcm_follows_the_motion_in_a_solver_and_a_controller_run(eye):
+    cycles = 4000
+    poses, _ = eye_series(eye, cycles)
+    run = solver(eye).run(eye.q0, cycles, frame=0, motions=[eye_motion(eye)])
+    assert run["status"] == ["ok"] * cycles
+    assert port_distances(eye, run["q"], poses).max() <= EPS + 1e-7
+    # The controller's motions run on its clock: cycle k starting at t_k is given the frame at t_k + dt.
+    ctl = vfix.Controller(vfix.LoopbackDriver(eye.q0), solver(eye))
+    ctl.start()
+    rec = ctl.run(cycles, frame=0, motions=[eye_motion(eye)])
+    assert rec["status"] == ["ok"] * cycles
+    for k in (0, 1234, cycles - 1):
+        r, origin, _, _ = eye.pose(rec["t"][k] + DT)
+        np.testing.assert_allclose(rec["frame_poses"][k, 0, :3, :3], r, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(rec["frame_poses"][k, 0, :3, 3], origin, rtol=0, atol=1e-15)
+    assert port_distances(eye, rec["command"], rec["frame_poses"]).max() <= EPS + 1e-7
+
+
+def test_bad_motions_are_named(eye):
+    cycle, motion = solver(eye), eye_motion(eye)
+    poses, _ = eye_series(eye, 3)
+    cases = [(dict(motions=[motion], frame_poses=poses), "motions: give frame_poses or motions, not both"),
+             (dict(motions=[motion, motion]), r"motions: expected 1 vfix.FrameMotion \(one per moving frame\), got 2"),
+             (dict(motions=motion), "motions: expected a list of vfix.FrameMotion"),
+             (dict(motions=[np.eye(4)]), r"motions\[0\]: expected a vfix.FrameMotion"),
+             (dict(motions=[vfix.FrameMotion(kind="rotate", axis=[0, 0, 0])]),
+              r"motions\[0\]: frame motion: expected a finite non-zero axis"),
+             (dict(motions=[motion], start_time=np.nan), r"start_time: expected a finite time \[s\]"),
+             (dict(motions=[motion], start_time=True), "start_time: expected a number")]
+    for kw, message in cases:
+        with pytest.raises(ValueError, match=message):
+            cycle.run(eye.q0, 3, **kw)
+    assert cycle.run(eye.q0, 3, motions=[motion])["status"] == ["ok"] * 3  # not left in use by the errors
+    with pytest.raises(ValueError, match='FrameMotion.kind: expected one of "fixed", "rotate", "translate", "file"'):
+        vfix.FrameMotion(kind="spin")
+    with pytest.raises(ValueError, match=r"FrameMotion.poses: expected an array of shape \(n, 4, 4\)"):
+        vfix.FrameMotion(kind="file", times=[0.0], poses=np.eye(4))
+    with pytest.raises(ValueError, match=r"motions\[0\]: frame motion: expected one pose per time"):
+        cycle.run(eye.q0, 3, motions=[vfix.FrameMotion(kind="file", times=[0.0, 1.0], poses=poses[:1, 0])])
+
+
+def test_file_and_fixed_motions(eye):
+    # file: linear between the poses (slerp), held outside; fixed: the pose of translation and rpy.
+    a, b = eye_series(eye, 2000)[0][[0, -1], 0]
+    motion = vfix.FrameMotion(kind="file", times=[1.0, 3.0], poses=np.stack([a, b]))
+    np.testing.assert_array_equal(motion.poses, np.stack([a, b]))
+    np.testing.assert_allclose(motion.state(2.0).translation, (a[:3, 3] + b[:3, 3]) / 2, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(motion.state(0.0).pose, a)
+    np.testing.assert_array_equal(motion.state(9.0).pose, b)
+    fixed = vfix.FrameMotion(kind="fixed", translation=[0.01, 0, 0], rpy=[0, 0, math.pi / 2]).state(0.0)
+    np.testing.assert_allclose(fixed.rotation, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(fixed.translation, [0.01, 0, 0])
+
+
+def test_a_scenario_gives_its_frame_motions(eye, tmp_path):
+    from test_frames import SCENARIO
+    from conftest import DATA
+    path = tmp_path / "eye.yaml"
+    path.write_text(SCENARIO.format(urdf=DATA / "urdf" / "retinal_robot.urdf", centre=list(eye.centre),
+                                    port=list(eye.port), amplitude=AMPLITUDE, frequency=FREQUENCY,
+                                    velocity=[0, 0, 0]))
+    (motion,) = vfix.load_scenario(str(path)).frame_motions
+    assert motion.kind == "rotate" and motion.amplitude == AMPLITUDE and motion.frequency == FREQUENCY
+    np.testing.assert_array_equal(motion.center, eye.centre)
+    np.testing.assert_array_equal(motion.state(0.8).pose, eye_motion(eye).state(0.8).pose)
