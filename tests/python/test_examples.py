@@ -46,6 +46,12 @@ def test_port_rcm_loop():
     assert "port: largest residual" in r.stdout and "eye: largest residual" in r.stdout
 
 
+def test_turning_eye():
+    r = run_example("04_turning_eye.py")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.count("4000 cycles, 0 held") == 2
+
+
 def test_plot_scenario_writes_a_png(tmp_path):
     png = tmp_path / "plot.png"
     r = run_example("03_plot_scenario.py", ROOT / "data" / "scenarios" / "port_rcm.yaml", png)
