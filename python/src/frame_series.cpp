@@ -1,4 +1,4 @@
-// The moving frames of a run from numpy arrays (frame_series.hpp).
+// The moving frames of a run from numpy arrays or from motions (frame_series.hpp).
 #include "frame_series.hpp"
 
 #include <string>
