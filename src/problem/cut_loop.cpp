@@ -9,6 +9,10 @@ namespace {
 
 /// A ball's next boundary cut must find it at most this fraction of its last excess outside.
 constexpr double kBoundaryProgress = 0.1;
+/// Balls of lower dimension are cut at v/‖v‖: a 1-D ball's cut there is its boundary, and a
+/// disk's (the port RCM's, its polygon and last cuts kept between cycles) ends within the
+/// tolerance in one or two rounds, which cost less than one boundary point (docs/cycle.md).
+constexpr int kBoundaryCutMinDim = 3;
 
 }  // namespace
 
@@ -126,7 +130,7 @@ void CutLoop::solve_joint() noexcept {
 }
 
 bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
-  if (!config_->exact_boundary_cuts || !pb_) return false;
+  if (!config_->exact_boundary_cuts || !pb_ || rows_->blocks().block(b).dim < kBoundaryCutMinDim) return false;
   // A boundary cut that did not bring the ball's excess down tenfold (its active set was not
   // the one held) gives way to cuts at v/‖v‖ in this run, which always progress.
   double& last = excess_[static_cast<std::size_t>(b)];

@@ -1,8 +1,9 @@
 // ActiveSetQp on the degenerate Hessians the long property run found: entries of H in the
 // subnormal range (the Givens rotations' a² + b² underflowed to 0), and box QPs whose H is
 // semidefinite to round-off (the proximal refinement crept along the flat direction until
-// its passes ran out). Oracles: the KKT conditions, and the same QP with the tiny entries
-// set to zero.
+// its passes ran out), and a row whose near-zero entries tie it to the bounds. Oracles: the
+// KKT conditions, the same QP with the tiny entries set to zero, and the box's closed-form
+// reach of a single row.
 #include <catch2/catch.hpp>
 
 #include <random>
@@ -40,6 +41,47 @@ void require_solved_like(const QpProblem& pb, const QpProblem& oracle_pb) {
   const QpResult& o = oracle.solve(oracle_pb);
   REQUIRE(o.status == QpStatus::solved);
   CHECK(std::abs(r.objective - o.objective) <= 1e-9 * std::abs(o.objective));
+}
+
+/// The least value of row i of A over the box (closed form).
+double least_over_box(const QpProblem& pb, int i) {
+  double least = 0.0;
+  for (int j = 0; j < pb.n; ++j) least += std::min(pb.A(i, j) * pb.lb[j], pb.A(i, j) * pb.ub[j]);
+  return least;
+}
+
+/// The conflict's rows summed with their weights: sᵀx ≤ β. It proves a boxed problem
+/// infeasible when even the least sᵀx over the box exceeds β (exact, whatever s's round-off).
+bool proves_infeasible_in_box(const QpProblem& pb, const QpResult& r) {
+  VecX s = VecX::Zero(pb.n);
+  double beta = 0.0;
+  for (std::size_t e = 0; e < r.conflict.size(); ++e) {
+    const ActiveConstraint& a = r.conflict[e];
+    const double w = r.conflict_weights[static_cast<Eigen::Index>(e)];
+    if (w < 0.0) return false;
+    if (a.kind == ConstraintKind::inequality) {
+      s += w * pb.A.row(a.index).head(pb.n).transpose();
+      beta += w * pb.b[a.index];
+    } else if (a.kind == ConstraintKind::upper_bound) {
+      s[a.index] += w;
+      beta += w * pb.ub[a.index];
+    } else if (a.kind == ConstraintKind::lower_bound) {
+      s[a.index] -= w;
+      beta -= w * pb.lb[a.index];
+    } else {
+      return false;  // no equalities in these problems
+    }
+  }
+  double least = 0.0;
+  for (int j = 0; j < pb.n; ++j) least += std::min(s[j] * pb.lb[j], s[j] * pb.ub[j]);
+  return least > beta;
+}
+
+void require_certified_infeasible(const QpProblem& pb) {
+  ActiveSetQp qp(pb.n, std::max(pb.m, 1), pb.p);
+  const QpResult& r = qp.solve(pb);
+  REQUIRE(r.status == QpStatus::infeasible);
+  CHECK(proves_infeasible_in_box(pb, r));
 }
 
 }  // namespace
@@ -122,5 +164,49 @@ TEST_CASE("active set: seeded random box QPs with a rank-deficient Hessian of la
     INFO("case " << c << ", n " << n << ", weight " << w << ": " << test::check_kkt(pb, r).str());
     REQUIRE(r.status == QpStatus::solved);
     CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+  }
+}
+
+TEST_CASE("active set: a row tied to the bounds by near-zero entries (a jumped port)", "[regression]") {
+  // One row asks more than the box allows; its last entries (3e-12, 6e-42) made the dual
+  // method's steps run to 1e11 and end in numerical_error instead of the certificate.
+  const QpProblem pb = dumped("infeasible_row_jumped_port.json");
+  REQUIRE(least_over_box(pb, 0) > pb.b[0]);
+  require_certified_infeasible(pb);
+}
+
+TEST_CASE("active set: seeded rows with near-zero entries against a box", "[regression]") {
+  // A definite, ill-conditioned H; one row with a few entries of 1e-12…1e-42; b a little
+  // below the box's reach (infeasible: a certificate) or a little above it (solved: KKT).
+  std::mt19937_64 rng(test::seed() + 3);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int c = 0; c < test::count(300); ++c) {
+    const int n = 3 + static_cast<int>(U(rng) * 6);
+    QpProblem pb(n, 1);
+    pb.m = 1;
+    MatX M(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) M(i, j) = N(rng);
+    pb.H = M.transpose() * M + std::pow(10.0, -5.0 * U(rng)) * MatX::Identity(n, n);
+    for (int j = 0; j < n; ++j) {
+      pb.g[j] = 1e-6 * N(rng);
+      pb.ub[j] = 1e-4 * (0.1 + U(rng));
+      pb.lb[j] = -pb.ub[j];
+      pb.A(0, j) = j > 0 && U(rng) < 0.3 ? std::pow(10.0, -12.0 - 30.0 * U(rng)) * N(rng) : N(rng);
+    }
+    const double least = least_over_box(pb, 0), margin = std::abs(least) * (0.01 + U(rng));
+    const bool infeasible = U(rng) < 0.5;
+    pb.b[0] = infeasible ? least - margin : least + margin;
+    INFO("case " << c << ", n " << n << (infeasible ? ", infeasible" : ", feasible"));
+    if (infeasible) {
+      require_certified_infeasible(pb);
+    } else {
+      ActiveSetQp qp(n, 1);
+      const QpResult& r = qp.solve(pb);
+      INFO(test::check_kkt(pb, r).str());
+      REQUIRE(r.status == QpStatus::solved);
+      CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+    }
   }
 }

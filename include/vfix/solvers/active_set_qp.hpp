@@ -166,6 +166,8 @@ class ActiveSetQp {
   bool certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs, double orientation) noexcept;
   bool skipped_hold(const QpProblem& pb) noexcept;
   void record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation) noexcept;
+  /// Appends to the conflict (k entries so far) the bounds that cancel a box certificate's residual.
+  void add_box_terms(int k) noexcept;
   const QpResult& run(const QpProblem& pb, std::span<const ActiveConstraint> ws, bool warm, bool same_hessian) noexcept;
   Outcome refine(const QpProblem& pb) noexcept;
   /// Up to max_refinements proximal passes; jump: extrapolate() when they creep.
@@ -183,10 +185,11 @@ class ActiveSetQp {
   int p_ = 0;                       // equalities of the last problem
   const double* h_data_ = nullptr;  // storage of the factorized H (for resume)
   bool factorized_ = false;
-  double rho_ = 0.0;    // regularization in the factorization (0: none)
-  double scale_ = 1.0;  // max(1, max Hᵢᵢ)
-  int q_ = 0;           // active constraints
-  int unit_var_ = -1;   // c_ = unit_sign_·e_k for a bound k (set by load_normal)
+  bool box_certificate_ = false;  // the last certificate needed the bounds to absorb its residual e
+  double rho_ = 0.0;              // regularization in the factorization (0: none)
+  double scale_ = 1.0;            // max(1, max Hᵢᵢ)
+  int q_ = 0;                     // active constraints
+  int unit_var_ = -1;             // c_ = unit_sign_·e_k for a bound k (set by load_normal)
   double unit_sign_ = 1.0;
   int iterations_ = 0;
 

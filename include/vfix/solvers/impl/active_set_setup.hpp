@@ -55,9 +55,10 @@ inline ActiveSetQp::ActiveSetQp(int max_vars, int max_rows, int max_eq, QpSettin
   flag_eq_.assign(static_cast<std::size_t>(max_eq), 0);
   result_.x = VecX::Zero(nv);
   result_.multipliers = VecX::Zero(nv + 1);
-  result_.conflict_weights = VecX::Zero(nv + 1);
+  // A conflict: the added constraint, the active ones, and the bounds of a box certificate.
+  result_.conflict_weights = VecX::Zero(2 * nv + 1);
   result_.active.reserve(static_cast<std::size_t>(nv) + 1);
-  result_.conflict.reserve(static_cast<std::size_t>(nv) + 1);
+  result_.conflict.reserve(2 * static_cast<std::size_t>(nv) + 1);
 }
 
 inline bool ActiveSetQp::validate(const QpProblem& pb) noexcept {

@@ -173,13 +173,33 @@ inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstr
     result_.conflict.push_back(a);
     result_.conflict_weights[k++] = a.kind == ConstraintKind::equality ? -y : y;
   }
+  if (box_certificate_) add_box_terms(k);
+}
+
+inline void ActiveSetQp::add_box_terms(int k) noexcept {
+  // The residual e of the combination (in w_, from certified_infeasible) is cancelled by the
+  // bounds: eⱼ > 0 with weight eⱼ on xⱼ ≤ ubⱼ, eⱼ < 0 with weight −eⱼ on −xⱼ ≤ −lbⱼ; the sum
+  // of the right-hand sides grows by max over the box of eᵀx and stays negative.
+  for (int j = 0; j < n_; ++j) {
+    const double e = w_[j];
+    if (e == 0.0) continue;
+    const ActiveConstraint bound{e > 0.0 ? ConstraintKind::upper_bound : ConstraintKind::lower_bound, j};
+    int at = 0;
+    while (at < k && result_.conflict[static_cast<std::size_t>(at)] != bound) ++at;
+    if (at == k) {
+      result_.conflict.push_back(bound);
+      result_.conflict_weights[k++] = 0.0;
+    }
+    result_.conflict_weights[at] += std::abs(e);
+  }
 }
 
 inline bool ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs,
                                               double orientation) noexcept {
   // With y_p = 1, y_j = −σr_j: summing the rows gives eᵀx ≥ G, e = σc_p − Σσr_j c_j (≈ 0),
   // G = σd_p − Σσr_j d_j. The combination proves infeasibility when G exceeds both its own
-  // round-off and what e can make up within the region of the iterates (‖x‖∞ ≤ X).
+  // round-off and the most eᵀx can be: over the box where both bounds are finite (every
+  // feasible x is in it), else within the region of the iterates (‖x‖∞ ≤ X).
   const int n = n_;
   const double eps = std::numeric_limits<double>::epsilon();
   w_.head(n) = orientation * c_.head(n);  // e, accumulated in w_ (scratch)
@@ -194,7 +214,14 @@ inline bool ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveC
   }
   load_normal(pb, p);  // restore c_ = c_p
   const double X = std::max(1.0, x_.head(n).cwiseAbs().maxCoeff());
-  return G > 100.0 * eps * level && G > w_.head(n).cwiseAbs().sum() * X;
+  double reach = 0.0;  // the largest eᵀx
+  for (int k = 0; k < n; ++k) {
+    const double e = w_[k];
+    const bool boxed = std::isfinite(pb.lb[k]) && std::isfinite(pb.ub[k]);
+    reach += boxed ? std::max(e * pb.lb[k], e * pb.ub[k]) : std::abs(e) * X;
+  }
+  box_certificate_ = !(G > w_.head(n).cwiseAbs().sum() * X);
+  return G > 100.0 * eps * level && G > reach;
 }
 
 inline ActiveSetQp::Outcome ActiveSetQp::add_equalities(const QpProblem& pb) noexcept {
