@@ -6,6 +6,8 @@
 // reach of a single row.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -19,6 +21,7 @@ using namespace vfix;
 namespace {
 
 constexpr double kKktTol = 1e-8;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 QpProblem dumped(const std::string& name) {
   return read_qp_json(std::string(VFIX_SOURCE_DIR) + "/tests/data/qp/" + name);
@@ -175,26 +178,39 @@ TEST_CASE("active set: a row tied to the bounds by near-zero entries (a jumped p
   require_certified_infeasible(pb);
 }
 
-TEST_CASE("active set: seeded rows with near-zero entries against a box", "[regression]") {
-  // A definite, ill-conditioned H; one row with a few entries of 1e-12…1e-42; b a little
-  // below the box's reach (infeasible: a certificate) or a little above it (solved: KKT).
-  std::mt19937_64 rng(test::seed() + 3);
+namespace {
+
+/// A definite, ill-conditioned H over n boxed variables (and `open` more, unbounded) and
+/// row 0 with a few entries of 1e-12…1e-42 among the boxed ones; b is left to the caller.
+QpProblem row_with_near_zero_entries(std::mt19937_64& rng, int n, int open, int rows) {
   std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const int nv = n + open;
+  QpProblem pb(nv, rows);
+  pb.m = rows;
+  MatX M(nv, nv);
+  for (int i = 0; i < nv; ++i)
+    for (int j = 0; j < nv; ++j) M(i, j) = N(rng);
+  pb.H = M.transpose() * M + std::pow(10.0, -5.0 * U(rng)) * MatX::Identity(nv, nv);
+  for (int j = 0; j < nv; ++j) {
+    pb.g[j] = 1e-6 * N(rng);
+    pb.ub[j] = j < n ? 1e-4 * (0.1 + U(rng)) : kInf;
+    pb.lb[j] = -pb.ub[j];
+    pb.A(0, j) = j > 0 && j < n && U(rng) < 0.3 ? std::pow(10.0, -12.0 - 30.0 * U(rng)) * N(rng) : N(rng);
+  }
+  return pb;
+}
+
+}  // namespace
+
+TEST_CASE("active set: seeded rows with near-zero entries against a box", "[regression]") {
+  // b a little below the box's reach (infeasible: a certificate) or a little above it
+  // (solved: KKT).
+  std::mt19937_64 rng(test::seed() + 3);
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (int c = 0; c < test::count(300); ++c) {
     const int n = 3 + static_cast<int>(U(rng) * 6);
-    QpProblem pb(n, 1);
-    pb.m = 1;
-    MatX M(n, n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) M(i, j) = N(rng);
-    pb.H = M.transpose() * M + std::pow(10.0, -5.0 * U(rng)) * MatX::Identity(n, n);
-    for (int j = 0; j < n; ++j) {
-      pb.g[j] = 1e-6 * N(rng);
-      pb.ub[j] = 1e-4 * (0.1 + U(rng));
-      pb.lb[j] = -pb.ub[j];
-      pb.A(0, j) = j > 0 && U(rng) < 0.3 ? std::pow(10.0, -12.0 - 30.0 * U(rng)) * N(rng) : N(rng);
-    }
+    QpProblem pb = row_with_near_zero_entries(rng, n, 0, 1);
     const double least = least_over_box(pb, 0), margin = std::abs(least) * (0.01 + U(rng));
     const bool infeasible = U(rng) < 0.5;
     pb.b[0] = infeasible ? least - margin : least + margin;
@@ -207,6 +223,47 @@ TEST_CASE("active set: seeded rows with near-zero entries against a box", "[regr
       INFO(test::check_kkt(pb, r).str());
       REQUIRE(r.status == QpStatus::solved);
       CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+    }
+  }
+}
+
+TEST_CASE("active set: the jumped port's row with a free variable held by a second row", "[regression]") {
+  // The dumped row gains κ·u, u free in both directions, and a second row −s·u ≤ 0 keeps
+  // u ≥ 0: still infeasible. The certificate needs the bounds, and the combination leaves a
+  // round-off residual on u that no bound can absorb: the conflict may hold only finite
+  // bounds, and its sum must still prove the problem infeasible where the certificate
+  // judges u, in the iterates' region |u| ≤ 1.
+  const QpProblem port = dumped("infeasible_row_jumped_port.json");
+  const int n = port.n + 1;
+  for (const double kappa : {0.1, 0.3, 0.7, 1.1, 1.9}) {
+    for (const double s : {0.2, 0.3, 0.6, 1.7, 3.1}) {
+      QpProblem pb(n, 2);
+      pb.m = 2;
+      pb.H.setIdentity();
+      pb.H.topLeftCorner(port.n, port.n) = port.H;
+      pb.g.head(port.n) = port.g;
+      pb.lb.head(port.n) = port.lb;
+      pb.ub.head(port.n) = port.ub;
+      pb.lb[port.n] = -kInf;
+      pb.ub[port.n] = kInf;
+      pb.A.setZero();
+      pb.A.row(0).head(port.n) = port.A.row(0).head(port.n);
+      pb.A(0, port.n) = kappa;
+      pb.A(1, port.n) = -s;
+      pb.b[0] = port.b[0];
+      pb.b[1] = 0.0;
+      INFO("κ " << kappa << ", s " << s);
+      ActiveSetQp qp(n, 2);
+      const QpResult& r = qp.solve(pb);
+      REQUIRE(r.status == QpStatus::infeasible);
+      for (const ActiveConstraint& a : r.conflict) {
+        if (a.kind == ConstraintKind::upper_bound) CHECK(std::isfinite(pb.ub[a.index]));
+        if (a.kind == ConstraintKind::lower_bound) CHECK(std::isfinite(pb.lb[a.index]));
+      }
+      QpProblem closed = pb;
+      closed.lb[port.n] = -1.0;
+      closed.ub[port.n] = 1.0;
+      CHECK(proves_infeasible_in_box(closed, r));
     }
   }
 }

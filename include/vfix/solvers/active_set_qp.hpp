@@ -163,11 +163,21 @@ class ActiveSetQp {
   /// Step 2: primal/dual steps until p is added (or set aside as dependent): solved, or the
   /// outcome that ends the solve.
   Outcome add_violated(const QpProblem& pb, const ActiveConstraint& p) noexcept;
-  bool certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs, double orientation) noexcept;
+  /// Directions this close to dependence (‖z‖² ≤ this·‖d‖²) whose step runs_away() are first
+  /// checked for a certificate of infeasibility.
+  static constexpr double kNearlyDependent = 1e-12;
+  /// True when a full primal step t along z would carry x far beyond where it has been.
+  bool runs_away(double t) const noexcept;
+  /// How a dual ray proves the problem infeasible: by its rows alone, or with bounds that
+  /// absorb the round-off residual of their combination; none when it does not convince.
+  enum class Certificate { none, rows, rows_and_bounds };
+  Certificate certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs,
+                                   double orientation) noexcept;
   bool skipped_hold(const QpProblem& pb) noexcept;
-  void record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation) noexcept;
+  void record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation,
+                       Certificate certificate) noexcept;
   /// Appends to the conflict (k entries so far) the bounds that cancel a box certificate's residual.
-  void add_box_terms(int k) noexcept;
+  void add_box_terms(const QpProblem& pb, int k) noexcept;
   const QpResult& run(const QpProblem& pb, std::span<const ActiveConstraint> ws, bool warm, bool same_hessian) noexcept;
   Outcome refine(const QpProblem& pb) noexcept;
   /// Up to max_refinements proximal passes; jump: extrapolate() when they creep.
@@ -185,11 +195,10 @@ class ActiveSetQp {
   int p_ = 0;                       // equalities of the last problem
   const double* h_data_ = nullptr;  // storage of the factorized H (for resume)
   bool factorized_ = false;
-  bool box_certificate_ = false;  // the last certificate needed the bounds to absorb its residual e
-  double rho_ = 0.0;              // regularization in the factorization (0: none)
-  double scale_ = 1.0;            // max(1, max Hᵢᵢ)
-  int q_ = 0;                     // active constraints
-  int unit_var_ = -1;             // c_ = unit_sign_·e_k for a bound k (set by load_normal)
+  double rho_ = 0.0;    // regularization in the factorization (0: none)
+  double scale_ = 1.0;  // max(1, max Hᵢᵢ)
+  int q_ = 0;           // active constraints
+  int unit_var_ = -1;   // c_ = unit_sign_·e_k for a bound k (set by load_normal)
   double unit_sign_ = 1.0;
   int iterations_ = 0;
 

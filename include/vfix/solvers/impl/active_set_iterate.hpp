@@ -79,6 +79,14 @@ inline ActiveSetQp::Pick ActiveSetQp::most_violated(const QpProblem& pb, bool ch
   return found ? Pick::found : Pick::none;
 }
 
+inline bool ActiveSetQp::runs_away(double t) const noexcept {
+  // A primal step this long along a nearly dependent direction is more often an infeasible
+  // problem than a far solution: followed, it carried x out to 1e12 on the jumped port's row
+  // with a free variable, and the multipliers to 1e28, until nothing could be decided.
+  constexpr double kRunaway = 1e3;
+  return t * z_.head(n_).cwiseAbs().maxCoeff() > kRunaway * std::max(1.0, x_.head(n_).cwiseAbs().maxCoeff());
+}
+
 inline ActiveSetQp::Outcome ActiveSetQp::add_violated(const QpProblem& pb, const ActiveConstraint& p) noexcept {
   // Step 2: move in the primal and/or dual until p can be added. Returns solved when p was
   // added or set aside.
@@ -109,12 +117,19 @@ inline ActiveSetQp::Outcome ActiveSetQp::add_violated(const QpProblem& pb, const
     const double sp = c_.head(n).dot(x_.head(n)) - rhs;
     // Round-off can leave sp ≥ 0 after a partial step: then p is added where it stands.
     const double t2 = dependent ? inf : std::max(0.0, -sp / zz);
+    if (!dependent && l < 0 && zz <= kNearlyDependent * dd && runs_away(t2)) {
+      // Nearly a dual ray: the residual of the combination may already prove infeasibility.
+      if (const Certificate certificate = certified_infeasible(pb, p, rhs, 1.0); certificate != Certificate::none) {
+        record_conflict(pb, p, 1.0, certificate);
+        return Outcome::infeasible;
+      }
+    }
     if (dependent && l < 0) {
       // c_p ≈ Σ r_j c_j with every r_j ≤ 0: a dual ray, unless the certificate is not
       // convincing (near-dependence, round-off): then p is set aside, and checked again
       // at the end.
-      if (certified_infeasible(pb, p, rhs, 1.0)) {
-        record_conflict(pb, p, 1.0);
+      if (const Certificate certificate = certified_infeasible(pb, p, rhs, 1.0); certificate != Certificate::none) {
+        record_conflict(pb, p, 1.0, certificate);
         return Outcome::infeasible;
       }
       flag(p) = 2;  // skipped for the rest of this call

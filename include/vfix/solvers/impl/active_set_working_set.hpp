@@ -151,13 +151,13 @@ inline void ActiveSetQp::drop(int l) noexcept {
   }
 }
 
-inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation) noexcept {
+inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstraint& p, double orientation,
+                                         Certificate certificate) noexcept {
   // ≥ form: c_p·orientation = Σ r_j c_j with r_j ≤ 0 for inequalities. Farkas weights
   // y_p = 1, y_j = −r_j (≥ 0); converted to the "row·x ≤ rhs" form of the result: the same
   // weights for inequalities and bounds (their ≤ rows are −c), negated for equalities
   // (whose ≤ row is +c) — and for the added constraint if it was an equality with
   // orientation −1, the two signs cancel.
-  (void)pb;
   result_.conflict.clear();
   double scale = 1.0;
   for (int j = 0; j < q_; ++j) scale = std::max(scale, std::abs(r_[j]));
@@ -173,16 +173,18 @@ inline void ActiveSetQp::record_conflict(const QpProblem& pb, const ActiveConstr
     result_.conflict.push_back(a);
     result_.conflict_weights[k++] = a.kind == ConstraintKind::equality ? -y : y;
   }
-  if (box_certificate_) add_box_terms(k);
+  if (certificate == Certificate::rows_and_bounds) add_box_terms(pb, k);
 }
 
-inline void ActiveSetQp::add_box_terms(int k) noexcept {
+inline void ActiveSetQp::add_box_terms(const QpProblem& pb, int k) noexcept {
   // The residual e of the combination (in w_, from certified_infeasible) is cancelled by the
   // bounds: eⱼ > 0 with weight eⱼ on xⱼ ≤ ubⱼ, eⱼ < 0 with weight −eⱼ on −xⱼ ≤ −lbⱼ; the sum
-  // of the right-hand sides grows by max over the box of eᵀx and stays negative.
+  // of the right-hand sides grows by max over the box of eᵀx and stays negative. A bound
+  // that is infinite on that side cannot enter (its right-hand side would be too): there the
+  // certificate rested on the iterates' region, and the conflict keeps the rows alone.
   for (int j = 0; j < n_; ++j) {
     const double e = w_[j];
-    if (e == 0.0) continue;
+    if (e == 0.0 || !std::isfinite(e > 0.0 ? pb.ub[j] : pb.lb[j])) continue;
     const ActiveConstraint bound{e > 0.0 ? ConstraintKind::upper_bound : ConstraintKind::lower_bound, j};
     int at = 0;
     while (at < k && result_.conflict[static_cast<std::size_t>(at)] != bound) ++at;
@@ -194,8 +196,8 @@ inline void ActiveSetQp::add_box_terms(int k) noexcept {
   }
 }
 
-inline bool ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveConstraint& p, double rhs,
-                                              double orientation) noexcept {
+inline ActiveSetQp::Certificate ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveConstraint& p,
+                                                                  double rhs, double orientation) noexcept {
   // With y_p = 1, y_j = −σr_j: summing the rows gives eᵀx ≥ G, e = σc_p − Σσr_j c_j (≈ 0),
   // G = σd_p − Σσr_j d_j. The combination proves infeasibility when G exceeds both its own
   // round-off and the most eᵀx can be: over the box where both bounds are finite (every
@@ -220,8 +222,8 @@ inline bool ActiveSetQp::certified_infeasible(const QpProblem& pb, const ActiveC
     const bool boxed = std::isfinite(pb.lb[k]) && std::isfinite(pb.ub[k]);
     reach += boxed ? std::max(e * pb.lb[k], e * pb.ub[k]) : std::abs(e) * X;
   }
-  box_certificate_ = !(G > w_.head(n).cwiseAbs().sum() * X);
-  return G > 100.0 * eps * level && G > reach;
+  if (!(G > 100.0 * eps * level && G > reach)) return Certificate::none;
+  return G > w_.head(n).cwiseAbs().sum() * X ? Certificate::rows : Certificate::rows_and_bounds;
 }
 
 inline ActiveSetQp::Outcome ActiveSetQp::add_equalities(const QpProblem& pb) noexcept {
@@ -238,8 +240,10 @@ inline ActiveSetQp::Outcome ActiveSetQp::add_equalities(const QpProblem& pb) noe
     if (zz <= dep2 * dd || q_ >= n) {
       // Orient the equality as the violated inequality σcᵀx ≥ σd, σ = sign(−s).
       const double orientation = s < 0.0 ? 1.0 : -1.0;
-      if (std::abs(s) > tol && certified_infeasible(pb, ac, rhs, orientation)) {
-        record_conflict(pb, ac, orientation);
+      const Certificate certificate =
+          std::abs(s) > tol ? certified_infeasible(pb, ac, rhs, orientation) : Certificate::none;
+      if (certificate != Certificate::none) {
+        record_conflict(pb, ac, orientation, certificate);
         return Outcome::infeasible;
       }
       flag(ac) = 2;  // redundant (consistent within round-off); checked again at the end
