@@ -3,8 +3,11 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <array>
 #include <cmath>
 #include <limits>
+
+#include "vfix/solvers/small_lu.hpp"
 
 namespace vfix {
 
@@ -19,6 +22,33 @@ constexpr double kNullEigenvalue = 1e-14;
 constexpr double kRootUlps = 4.0;
 /// Newton steps at most (it converges quadratically; far fewer are taken).
 constexpr int kMaxNewton = 60;
+
+/// Solves with I + MS: SmallLu up to 8 stacked rows (Eigen's LU to the bit, without its
+/// dispatch), Eigen's LU beyond (three 3-D balls), so that every result stays Eigen's.
+class StackLu {
+ public:
+  using StackMat = BallBoundary::StackMat;
+  using StackVec = BallBoundary::StackVec;
+  void compute(const StackMat& A) noexcept {
+    small_ = A.rows() <= kSmall;
+    if (small_)
+      small_lu_.compute(A, static_cast<int>(A.rows()));
+    else
+      large_lu_.compute(A);
+  }
+  void solve(const StackVec& b, StackVec& x) const noexcept {
+    if (small_)
+      small_lu_.solve(b, x);
+    else
+      x = large_lu_.solve(b);
+  }
+
+ private:
+  static constexpr int kSmall = 8;
+  bool small_ = true;
+  SmallLu<kSmall> small_lu_;
+  Eigen::PartialPivLU<StackMat> large_lu_;
+};
 
 }  // namespace
 
@@ -159,12 +189,16 @@ bool BallBoundary::boundary_points(std::span<const BallTerm> balls, std::span<Ve
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBalls, kMaxBalls> J(m, m);
   int first[kMaxBalls + 1] = {0};
   for (int i = 0; i < m; ++i) first[i + 1] = first[i] + balls[i].k;
-  StackVec v(K), Ejv(K);
+  StackVec v(K), Ejv(K), t(K);
+  StackLu lu;
+  SmallLu<kMaxBalls> jacobian_lu;
+  std::array<decltype(sigma), kMaxNewton + 1> tried;  // σ at the start of each iteration
+  tried[0] = sigma;
   for (int it = 0; it < kMaxNewton; ++it) {
     StackMat A = StackMat::Identity(K, K);
     for (int j = 0; j < m; ++j) A.middleCols(first[j], balls[j].k) += sigma[j] * M.middleCols(first[j], balls[j].k);
-    const Eigen::PartialPivLU<StackMat> lu(A);
-    v = lu.solve(v0);
+    lu.compute(A);
+    lu.solve(v0, v);
     bool done = true;
     for (int i = 0; i < m; ++i) {
       const double nv = v.segment(first[i], balls[i].k).norm(), r = balls[i].r;
@@ -176,16 +210,23 @@ bool BallBoundary::boundary_points(std::span<const BallTerm> balls, std::span<Ve
     for (int j = 0; j < m; ++j) {
       Ejv.setZero();
       Ejv.segment(first[j], balls[j].k) = v.segment(first[j], balls[j].k);
-      const StackVec t = lu.solve(M * Ejv);
+      lu.solve(StackVec(M * Ejv), t);
       for (int i = 0; i < m; ++i) {
         const double nv = v.segment(first[i], balls[i].k).norm();
         J(i, j) = F[i] == 0.0 ? (i == j ? 1.0 : 0.0)
                               : v.segment(first[i], balls[i].k).dot(t.segment(first[i], balls[i].k)) / (nv * nv * nv);
       }
     }
-    step = J.partialPivLu().solve(-F);
+    jacobian_lu.compute(J, m);
+    jacobian_lu.solve(-F, step);
     if (!step.allFinite()) return false;
     sigma = (sigma + step).cwiseMax(0.0);
+    // An iteration depends on σ alone: once σ repeats (the clamp at 0 sends it back to a
+    // point already visited, every 1 to 5 steps in the hold under tremor), the iterations
+    // repeat without end and the search has already failed.
+    for (int j = 0; j <= it; ++j)
+      if (tried[j] == sigma) return false;
+    tried[it + 1] = sigma;
     if (it + 1 == kMaxNewton) return false;
   }
   for (int i = 0; i < m; ++i) {

@@ -89,10 +89,12 @@ class BallBoundary {
   /// σ_i of the last solve (ball i's multiplier scaled: Hx + g + Cᵀν + Σ σ_i B_iᵀv*_i = 0).
   double sigma(int i = 0) const noexcept { return sigma_[i]; }
 
- private:
+  /// The balls' rows stacked: at most kMaxStack, in fixed storage.
   static constexpr int kMaxStack = 3 * kMaxBalls;
   using StackMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStack, kMaxStack>;
   using StackVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStack, 1>;
+
+ private:
   /// M and v0 of the balls stacked; their dimension K, −1 on a bad ball.
   int load_map(std::span<const BallTerm> balls, StackMat& M, StackVec& v0) noexcept;
 
