@@ -68,6 +68,17 @@ void check_joint(const std::string& source, const Joint& j) {
   }
 }
 
+RobotModel::JointShape shape_of(const Joint& j) {
+  RobotModel::JointShape shape;
+  shape.origin_rotates = !(j.origin.linear().array() == Mat3::Identity().array()).all();
+  if (j.moves()) {
+    const Vec3& a = j.axis;
+    for (int k = 0; k < 3; ++k)
+      if (a[(k + 1) % 3] == 0.0 && a[(k + 2) % 3] == 0.0) shape.axis_index = k;
+  }
+  return shape;
+}
+
 }  // namespace
 
 RobotModel::RobotModel(std::vector<Joint> chain, std::string source)
@@ -94,6 +105,7 @@ RobotModel::RobotModel(std::vector<Joint> chain, std::string source)
       j.upper = std::numeric_limits<double>::infinity();
     }
     if (j.moves()) moving_.push_back(static_cast<int>(i));
+    shapes_.push_back(shape_of(j));
     links_.push_back(j.child_link);
     moving_before_.push_back(static_cast<int>(moving_.size()));
   }

@@ -34,6 +34,38 @@ class KinematicsWorkspace {
   std::vector<Vec3> joint_origins_;
 };
 
+namespace kinematics_detail {
+
+/// current · origin (Eigen's isometry product); an origin without rotation leaves the
+/// rotation as it is, which is what the product by the identity gives.
+inline void compose_origin(Pose& current, const Pose& origin, bool rotates) noexcept {
+  if (rotates) {
+    current = current * origin;
+    return;
+  }
+  current.translation() = current.linear() * origin.translation() + current.translation();
+}
+
+/// R ← R · Rot(a, q), a unit axis with exact zeros off entry `index` (0, 1, 2): the terms of
+/// Eigen's AngleAxis matrix (R(a, q) = cos q·I + sin q·[a]× + (1 − cos q)·aaᵀ) and of its 3×3
+/// product, in their order, without the products by the matrix's zeros.
+inline void turn_about_coordinate_axis(Mat3& R, int index, double along, double q) noexcept {
+  const double s = std::sin(q) * along, c = std::cos(q);
+  const double d = (1.0 - c) * along * along + c;      // the diagonal entry on the axis
+  const int i = (index + 1) % 3, j = (index + 2) % 3;  // the plane turned, i → j
+  const Vec3 ri = R.col(i), rj = R.col(j);
+  R.col(index) *= d;
+  if (i < j) {  // the terms in Eigen's order: by ascending column of R
+    R.col(i) = ri * c + rj * s;
+    R.col(j) = ri * -s + rj * c;
+  } else {
+    R.col(i) = rj * s + ri * c;
+    R.col(j) = rj * c + ri * -s;
+  }
+}
+
+}  // namespace kinematics_detail
+
 /// Poses of every link of the chain for the joint positions q (size dof(), [rad or m], chain
 /// order), in the base frame; also the joint axes for point_jacobian. Real-time: noexcept, no
 /// allocation. @pre `ws` was built from `model`; q.size() == model.dof() (debug assert).
@@ -46,7 +78,8 @@ inline void forward_kinematics(const RobotModel& model, KinematicsWorkspace& ws,
   const auto& chain = model.chain();
   for (std::size_t i = 0; i < chain.size(); ++i) {
     const Joint& joint = chain[i];
-    current = current * joint.origin;
+    const RobotModel::JointShape& shape = model.shape(i);
+    kinematics_detail::compose_origin(current, joint.origin, shape.origin_rotates);
     if (joint.moves()) {
       const Vec3 axis_base = current.linear() * joint.axis;
       ws.joint_axes_[static_cast<std::size_t>(k)] = axis_base;
@@ -54,6 +87,10 @@ inline void forward_kinematics(const RobotModel& model, KinematicsWorkspace& ws,
       const double qk = q[k];
       if (joint.type == JointType::prismatic) {
         current.translation() += axis_base * qk;
+      } else if (shape.axis_index >= 0) {
+        Mat3 R = current.linear();
+        kinematics_detail::turn_about_coordinate_axis(R, shape.axis_index, joint.axis[shape.axis_index], qk);
+        current.linear() = R;
       } else {
         current.linear() = current.linear() * Eigen::AngleAxisd(qk, joint.axis).toRotationMatrix();
       }

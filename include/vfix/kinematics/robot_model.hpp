@@ -74,8 +74,17 @@ class RobotModel {
   /// Index into chain() of moving joint k.
   int chain_index_of_moving(int k) const noexcept { return moving_[static_cast<std::size_t>(k)]; }
 
+  /// What forward kinematics may skip for chain()[i]: an origin without rotation, an axis
+  /// along a coordinate axis (kinematics.hpp computes the same numbers with fewer products).
+  struct JointShape {
+    bool origin_rotates = true;  ///< the origin's rotation is not exactly the identity
+    int axis_index = -1;         ///< 0, 1, 2: the axis has exact zeros off this entry; -1: general
+  };
+  const JointShape& shape(std::size_t i) const noexcept { return shapes_[i]; }
+
  private:
   std::vector<Joint> chain_;
+  std::vector<JointShape> shapes_;
   std::vector<std::string> links_;
   std::vector<int> moving_;
   std::vector<int> moving_before_;
