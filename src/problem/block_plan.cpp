@@ -164,7 +164,11 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
   slack = forgiven(slack, moved);
   p.metric0 = na;
   const bool facets = polyhedral(blk, config);
-  const double cos_t = facets ? std::cos(blk.facets->coverage_angle) : 1.0;
+  if (facets && p.cos_of != blk.facets) {
+    p.cos_of = blk.facets;
+    p.cos_coverage = std::cos(blk.facets->coverage_angle);
+  }
+  const double cos_t = facets ? p.cos_coverage : 1.0;
   const double r_rows = (facets && blk.conservative) ? r * cos_t : r;
   p.r_target = r_rows;  // the polytope {Nv ≤ r_rows} contains the ball of radius r_rows
   bool outside;
@@ -190,7 +194,7 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
     p.r_rows = hold_gauge ? std::max(r_rows, gauge) : r_rows;
     verdict.gauge_held = verdict.gauge_held || p.r_rows > r_rows;
   }
-  p.allowance = block_allowance(p.form, p.r_eff, blk, config);
+  p.allowance = block_allowance(p.form, p.r_eff, blk, config, cos_t);
 }
 
 void CycleBlocks::plan_shell_inner(const CycleConfig& config, int b, double slack, PlanVerdict& verdict) noexcept {

@@ -47,6 +47,10 @@ struct BlockPlan {
   double allowance = 0.0;  ///< what the form lets the residual exceed the radius by
   Vec3 u = Vec3::Zero();   ///< shell: unit radial direction a/‖a‖ (inner linearization)
   int facet_offset = 0;    ///< first facet of this block in the row generator's facet marks
+  /// cos θ of the facet set cos_of (θ its coverage angle): the set is immutable, and a cosine
+  /// per cycle and block cost more than the rest of the block's plan.
+  const FacetSet* cos_of = nullptr;
+  double cos_coverage = 1.0;
 };
 
 /// What planning found, for the solve stage to act on.

@@ -49,9 +49,14 @@ inline BlockForm form_in_use(const ConstraintBlock& block, const CycleConfig& co
 }
 
 /// The polytope's error on a ball of radius r: 0 when it lies inside the ball (conservative),
-/// else r/cos θ − r, θ the facet set's coverage angle [m or rad].
+/// else r/cos θ − r, θ the facet set's coverage angle [m or rad]; cos θ given.
+inline double facet_allowance_cos(double radius, double cos_coverage, bool conservative) noexcept {
+  return conservative ? 0.0 : radius / cos_coverage - radius;
+}
+
+/// The same with θ given.
 inline double facet_allowance(double radius, double coverage_angle, bool conservative) noexcept {
-  return conservative ? 0.0 : radius / std::cos(coverage_angle) - radius;
+  return facet_allowance_cos(radius, std::cos(coverage_angle), conservative);
 }
 
 /// The cutting planes' error on a ball of radius r: r · exact_tolerance [m or rad].
@@ -62,11 +67,13 @@ inline double cut_allowance(double radius, const CycleConfig& config) noexcept {
 /// What `form` lets the block's value exceed `radius` by (before the solver's own slack).
 /// @param radius the radius the form is built on: the block's radius, or a recovering
 ///        block's effective radius [m or rad]
-inline double block_allowance(BlockForm form, double radius, const ConstraintBlock& block,
-                              const CycleConfig& config) noexcept {
+/// @param cos_coverage cos θ of the block's facet set, if the caller has it (else computed)
+inline double block_allowance(BlockForm form, double radius, const ConstraintBlock& block, const CycleConfig& config,
+                              double cos_coverage = 0.0) noexcept {
   switch (form) {
     case BlockForm::facets:
-      return facet_allowance(radius, block.facets->coverage_angle, block.conservative);
+      return cos_coverage > 0.0 ? facet_allowance_cos(radius, cos_coverage, block.conservative)
+                                : facet_allowance(radius, block.facets->coverage_angle, block.conservative);
     case BlockForm::cuts:
       return cut_allowance(radius, config);
     case BlockForm::none:
