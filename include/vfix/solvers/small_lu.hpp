@@ -6,6 +6,7 @@
 /// triangular solves run in the order of Eigen's unblocked LU and column-wise substitution,
 /// so the results are Eigen's PartialPivLU's to the bit for sizes up to 8 (one substitution
 /// panel). Real-time: no allocation, noexcept.
+#include <cassert>
 #include <cmath>
 #include <utility>
 
@@ -16,9 +17,10 @@ namespace vfix {
 template <int N>
 class SmallLu {
  public:
-  /// Factorizes the top-left size×size block of A (column-major, leading dimension A.rows()).
+  /// Factorizes the top-left size×size block of A. @pre 0 ≤ size ≤ N (debug assert).
   template <class Matrix>
   void compute(const Matrix& A, int size) noexcept {
+    assert(size >= 0 && size <= N);
     n_ = size;
     for (int j = 0; j < n_; ++j)
       for (int i = 0; i < n_; ++i) lu_[j][i] = A(i, j);
