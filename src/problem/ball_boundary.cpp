@@ -50,6 +50,103 @@ class StackLu {
   Eigen::PartialPivLU<StackMat> large_lu_;
 };
 
+/// The balls of one joint solve, stacked: M and v0 (load_map), and v(σ) with (I + MS)v = v0,
+/// S = diag(σ_i I), at the σ of the last values() call.
+struct JointBalls {
+  using StackMat = BallBoundary::StackMat;
+  using StackVec = BallBoundary::StackVec;
+  using Multipliers = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, BallBoundary::kMaxBalls, 1>;
+  using Coupling =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, BallBoundary::kMaxBalls, BallBoundary::kMaxBalls>;
+
+  explicit JointBalls(std::span<const BallTerm> terms) : balls(terms), m(static_cast<int>(terms.size())) {
+    for (int i = 0; i < m; ++i) first[i + 1] = first[i] + balls[i].k;
+  }
+
+  int size() const noexcept { return first[m]; }
+  auto value(int i) const noexcept { return v.segment(first[i], balls[i].k); }
+
+  /// v at σ; the factorization of I + MS is kept for coupling().
+  void values(const Multipliers& sigma) noexcept {
+    const int K = size();
+    StackMat A = StackMat::Identity(K, K);
+    for (int j = 0; j < m; ++j) A.middleCols(first[j], balls[j].k) += sigma[j] * M.middleCols(first[j], balls[j].k);
+    lu.compute(A);
+    v.resize(K);
+    lu.solve(v0, v);
+  }
+
+  /// G(i, j) = v_iᵀ[(I + MS)⁻¹M E_j v]_i = −v_iᵀ ∂v_i/∂σ_j at the σ of the last values().
+  void coupling(Coupling& G) const noexcept {
+    const int K = size();
+    StackVec MEjv(K), t(K);
+    G.resize(m, m);
+    for (int j = 0; j < m; ++j) {
+      // M E_j v: the sum over ball j's columns alone, in column order (the others add zeros).
+      for (int r = 0; r < K; ++r) {
+        double s = 0.0;
+        for (int c = first[j]; c < first[j + 1]; ++c) s += M(r, c) * v[c];
+        MEjv[r] = s;
+      }
+      lu.solve(MEjv, t);
+      for (int i = 0; i < m; ++i) G(i, j) = value(i).dot(t.segment(first[i], balls[i].k));
+    }
+  }
+
+  std::span<const BallTerm> balls;
+  int m;
+  int first[BallBoundary::kMaxBalls + 1] = {0};
+  StackMat M;
+  StackVec v0, v;
+  StackLu lu;
+};
+
+using Multipliers = JointBalls::Multipliers;
+
+/// ‖v_i‖ within kRootUlps of r_i where σ_i > 0, at most that outside where σ_i = 0.
+bool on_boundaries(const JointBalls& joint, const Multipliers& sigma) noexcept {
+  for (int i = 0; i < joint.m; ++i) {
+    const double r = joint.balls[i].r;
+    const double off = (joint.value(i).norm() - r) / (kRootUlps * std::numeric_limits<double>::epsilon() * r);
+    if (!(sigma[i] > 0.0 ? std::abs(off) <= 1.0 : off <= 1.0)) return false;
+  }
+  return true;
+}
+
+/// Newton on F_i(σ) = 1/‖v_i(σ)‖ − 1/r_i over the balls with σ_i > 0 or outside, σ clamped at
+/// 0: quadratic where it converges. false when σ repeats (the clamp at 0 sends it back to a
+/// point already visited; an iteration depends on σ alone, so it would cycle for ever) or
+/// the system is singular; joint.v is then not the solution.
+bool secular_newton(JointBalls& joint, Multipliers& sigma) noexcept {
+  const int m = joint.m;
+  Multipliers F(m), step(m);
+  JointBalls::Coupling J(m, m);
+  SmallLu<BallBoundary::kMaxBalls> jacobian_lu;
+  std::array<Multipliers, kMaxNewton + 1> tried;  // σ at the start of each iteration
+  tried[0] = sigma;
+  for (int it = 0; it < kMaxNewton; ++it) {
+    joint.values(sigma);
+    if (on_boundaries(joint, sigma)) return true;
+    for (int i = 0; i < m; ++i) {
+      const double nv = joint.value(i).norm(), r = joint.balls[i].r;
+      F[i] = (sigma[i] > 0.0 || nv > r) ? 1.0 / nv - 1.0 / r : 0.0;
+    }
+    joint.coupling(J);
+    for (int i = 0; i < m; ++i) {
+      const double nv = joint.value(i).norm();
+      for (int j = 0; j < m; ++j) J(i, j) = F[i] == 0.0 ? (i == j ? 1.0 : 0.0) : J(i, j) / (nv * nv * nv);
+    }
+    jacobian_lu.compute(J, m);
+    jacobian_lu.solve(-F, step);
+    if (!step.allFinite()) return false;
+    sigma = (sigma + step).cwiseMax(0.0);
+    for (int j = 0; j <= it; ++j)
+      if (tried[j] == sigma) return false;
+    tried[it + 1] = sigma;
+  }
+  return false;
+}
+
 }  // namespace
 
 BallBoundary::BallBoundary(int max_vars)
@@ -178,63 +275,17 @@ bool BallBoundary::boundary_points(std::span<const BallTerm> balls, std::span<Ve
   if (balls.size() == 1 && !v_star.empty())
     return boundary_point(*balls[0].B, balls[0].k, balls[0].v, balls[0].w, balls[0].r, v_star[0]);
   const int m = static_cast<int>(balls.size());
-  StackMat M;
-  StackVec v0;
   if (!factorized_ || m < 1 || m > kMaxBalls || static_cast<int>(v_star.size()) < m) return false;
-  const int K = load_map(balls, M, v0);
-  if (K < 0) return false;
-  // Newton on F_i(σ) = 1/‖v_i(σ)‖ − 1/r_i over the balls with σ_i > 0 or outside, where
-  // (I + MS)v = v0, S = diag(σ_i I): ∂v/∂σ_j = −(I + MS)⁻¹M E_j v, E_j selecting ball j.
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBalls, 1> sigma = decltype(sigma)::Zero(m), F(m), step(m);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBalls, kMaxBalls> J(m, m);
-  int first[kMaxBalls + 1] = {0};
-  for (int i = 0; i < m; ++i) first[i + 1] = first[i] + balls[i].k;
-  StackVec v(K), Ejv(K), t(K);
-  StackLu lu;
-  SmallLu<kMaxBalls> jacobian_lu;
-  std::array<decltype(sigma), kMaxNewton + 1> tried;  // σ at the start of each iteration
-  tried[0] = sigma;
-  for (int it = 0; it < kMaxNewton; ++it) {
-    StackMat A = StackMat::Identity(K, K);
-    for (int j = 0; j < m; ++j) A.middleCols(first[j], balls[j].k) += sigma[j] * M.middleCols(first[j], balls[j].k);
-    lu.compute(A);
-    lu.solve(v0, v);
-    bool done = true;
-    for (int i = 0; i < m; ++i) {
-      const double nv = v.segment(first[i], balls[i].k).norm(), r = balls[i].r;
-      const double off = (nv - r) / (kRootUlps * std::numeric_limits<double>::epsilon() * r);
-      done = done && (sigma[i] > 0.0 ? std::abs(off) <= 1.0 : off <= 1.0);
-      F[i] = (sigma[i] > 0.0 || nv > r) ? 1.0 / nv - 1.0 / r : 0.0;
-    }
-    if (done) break;
-    for (int j = 0; j < m; ++j) {
-      Ejv.setZero();
-      Ejv.segment(first[j], balls[j].k) = v.segment(first[j], balls[j].k);
-      lu.solve(StackVec(M * Ejv), t);
-      for (int i = 0; i < m; ++i) {
-        const double nv = v.segment(first[i], balls[i].k).norm();
-        J(i, j) = F[i] == 0.0 ? (i == j ? 1.0 : 0.0)
-                              : v.segment(first[i], balls[i].k).dot(t.segment(first[i], balls[i].k)) / (nv * nv * nv);
-      }
-    }
-    jacobian_lu.compute(J, m);
-    jacobian_lu.solve(-F, step);
-    if (!step.allFinite()) return false;
-    sigma = (sigma + step).cwiseMax(0.0);
-    // An iteration depends on σ alone: once σ repeats (the clamp at 0 sends it back to a
-    // point already visited, every 1 to 5 steps in the hold under tremor), the iterations
-    // repeat without end and the search has already failed.
-    for (int j = 0; j <= it; ++j)
-      if (tried[j] == sigma) return false;
-    tried[it + 1] = sigma;
-    if (it + 1 == kMaxNewton) return false;
-  }
+  JointBalls joint(balls);
+  if (load_map(balls, joint.M, joint.v0) < 0) return false;
+  Multipliers sigma = Multipliers::Zero(m);
+  if (!secular_newton(joint, sigma)) return false;
   for (int i = 0; i < m; ++i) {
     v_star[i].setZero();
-    v_star[i].head(balls[i].k) = v.segment(first[i], balls[i].k);
+    v_star[i].head(balls[i].k) = joint.v.segment(joint.first[i], balls[i].k);
     sigma_[i] = sigma[i];
   }
-  return v.allFinite();
+  return joint.v.allFinite();
 }
 
 }  // namespace vfix

@@ -1,5 +1,6 @@
-// BallBoundary against an independent oracle: the KKT system of the ball-constrained problem
-// with the held rows, solved densely (LU) for each multiplier σ and bisected on ‖v(σ)‖ = r.
+// BallBoundary against independent oracles: the KKT system of the ball-constrained problem
+// with the held rows, solved densely (LU) for each multiplier σ and bisected on ‖v(σ)‖ = r; for
+// several balls, coordinate ascent on the dual with such a bisection per ball.
 #include <catch2/catch.hpp>
 
 #include <Eigen/LU>
@@ -154,4 +155,141 @@ TEST_CASE("BallBoundary reports no boundary point when the ball is not active or
   MatX not_definite = MatX::Zero(p.n, p.n);
   CHECK_FALSE(ball.factorize(not_definite, p.n));
   CHECK_FALSE(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 0.5 * v_free.norm(), v_star));
+}
+
+namespace {
+
+/// Several balls on one x: ‖a_i + B_i x‖ ≤ r_i, with the rows Cx = c held.
+struct JointProblem {
+  MatX H, C;
+  VecX g, c;
+  std::vector<Matrix3X> B;  // k_i×n in use, zero below
+  std::vector<Vec3> a;
+  std::vector<int> k;
+  std::vector<double> r;
+  int n = 0;
+  int balls() const { return static_cast<int>(B.size()); }
+};
+
+JointProblem random_joint_problem(std::mt19937_64& rng, int balls) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  JointProblem p;
+  int rows = 0;
+  for (int i = 0; i < balls; ++i) {
+    p.k.push_back(static_cast<int>(uniform(rng, 1, 3.999)));
+    rows += p.k.back();
+  }
+  p.n = static_cast<int>(uniform(rng, rows + 1, 11.999));
+  const int q = static_cast<int>(uniform(rng, 0, p.n - rows + 0.999));
+  const MatX R = MatX::NullaryExpr(p.n, p.n, [&] { return N(rng); });
+  p.H = R.transpose() * R + 0.1 * MatX::Identity(p.n, p.n);
+  p.g = VecX::NullaryExpr(p.n, [&] { return N(rng); });
+  p.C = MatX::NullaryExpr(q, p.n, [&] { return N(rng); });
+  p.c = VecX::NullaryExpr(q, [&] { return N(rng); });
+  for (int i = 0; i < balls; ++i) {
+    Matrix3X B = Matrix3X::Zero(3, p.n);
+    Vec3 a = Vec3::Zero();
+    for (int row = 0; row < p.k[i]; ++row) {
+      for (int j = 0; j < p.n; ++j) B(row, j) = N(rng);
+      a[row] = N(rng);
+    }
+    p.B.push_back(B);
+    p.a.push_back(a);
+  }
+  return p;
+}
+
+/// Minimum of ½xᵀHx + gᵀx + Σ ½σ_i‖a_i + B_i x‖² with Cx = c.
+VecX penalized_joint_minimum(const JointProblem& p, const VecX& sigma) {
+  const int q = static_cast<int>(p.C.rows());
+  MatX K = MatX::Zero(p.n + q, p.n + q);
+  VecX rhs(p.n + q);
+  K.topLeftCorner(p.n, p.n) = p.H;
+  rhs.head(p.n) = -p.g;
+  for (int i = 0; i < p.balls(); ++i) {
+    const MatX Bk = p.B[i].topRows(p.k[i]);
+    K.topLeftCorner(p.n, p.n) += sigma[i] * Bk.transpose() * Bk;
+    rhs.head(p.n) -= sigma[i] * Bk.transpose() * p.a[i].head(p.k[i]);
+  }
+  K.topRightCorner(p.n, q) = p.C.transpose();
+  K.bottomLeftCorner(q, p.n) = p.C;
+  rhs.tail(q) = p.c;
+  return K.fullPivLu().solve(rhs).head(p.n);
+}
+
+Vec3 joint_value(const JointProblem& p, int i, const VecX& x) {
+  Vec3 v = Vec3::Zero();
+  v.head(p.k[i]) = p.a[i].head(p.k[i]) + p.B[i].topRows(p.k[i]) * x;
+  return v;
+}
+
+/// The oracle's multipliers: coordinate ascent on the concave dual, each σ_i by bisection on
+/// ‖v_i‖ = r_i with the others fixed (0 where ball i is inside at σ_i = 0).
+VecX oracle_joint_sigma(const JointProblem& p) {
+  VecX sigma = VecX::Zero(p.balls());
+  for (int sweep = 0; sweep < 2000; ++sweep) {
+    const VecX before = sigma;
+    for (int i = 0; i < p.balls(); ++i) {
+      auto norm_at = [&](double s) {
+        VecX t = sigma;
+        t[i] = s;
+        return joint_value(p, i, penalized_joint_minimum(p, t)).norm();
+      };
+      if (norm_at(0.0) <= p.r[i]) {
+        sigma[i] = 0.0;
+        continue;
+      }
+      double lo = 0.0, hi = std::max(1.0, 2.0 * sigma[i]);
+      while (norm_at(hi) > p.r[i]) hi *= 4.0;
+      for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (norm_at(mid) > p.r[i] ? lo : hi) = mid;
+      }
+      sigma[i] = 0.5 * (lo + hi);
+    }
+    if ((sigma - before).norm() <= 1e-14 * std::max(1.0, sigma.norm())) break;
+  }
+  return sigma;
+}
+
+}  // namespace
+
+TEST_CASE("BallBoundary's joint boundary points are the KKT point of the balls' QP", "[problem][ball_boundary]") {
+  std::mt19937_64 rng(vfix::test::seed() + 73);
+  const int cases = vfix::test::count(120);
+  int solved = 0, both_active = 0;
+  for (int t = 0; t < cases; ++t) {
+    const int balls = 2 + t % 2;
+    JointProblem p = random_joint_problem(rng, balls);
+    const VecX x_free = penalized_joint_minimum(p, VecX::Zero(balls));
+    for (int i = 0; i < balls; ++i) p.r.push_back(uniform(rng, 0.2, 1.1) * joint_value(p, i, x_free).norm());
+    BallBoundary ball(p.n);
+    REQUIRE(ball.factorize(p.H, p.n));
+    for (int i = 0; i < p.C.rows(); ++i) ball.hold(p.C.row(i));
+    std::vector<BallTerm> terms;
+    for (int i = 0; i < balls; ++i)
+      terms.push_back(
+          BallTerm{.B = &p.B[i], .k = p.k[i], .v = joint_value(p, i, x_free), .w = Vec3::Zero(), .r = p.r[i]});
+    std::vector<Vec3> v_star(static_cast<std::size_t>(balls), Vec3::Constant(7.0));
+    INFO("case " << t << ": n " << p.n << ", balls " << balls << ", held " << p.C.rows());
+    // Newton may give up (σ cycling at its clamp); where it answers, the answer is the KKT point.
+    if (!ball.boundary_points(terms, v_star)) continue;
+    ++solved;
+    const VecX sigma = oracle_joint_sigma(p);
+    const VecX x = penalized_joint_minimum(p, sigma);
+    int active = 0;
+    for (int i = 0; i < balls; ++i) {
+      const Vec3 v_oracle = joint_value(p, i, x);
+      CAPTURE(i, sigma[i], ball.sigma(i), p.r[i]);
+      CHECK((v_star[i] - v_oracle).norm() <= 1e-7 * p.r[i]);
+      CHECK(std::abs(ball.sigma(i) - sigma[i]) <= 1e-6 * std::max(sigma[i], 1e-3));
+      CHECK(v_star[i].norm() <= p.r[i] * (1.0 + 1e-12));
+      CHECK(v_star[i].tail(3 - p.k[i]).isZero());
+      active += sigma[i] > 0.0 ? 1 : 0;
+    }
+    both_active += active >= 2 ? 1 : 0;
+  }
+  // Most cases are answered, and most of those with two or more balls on their boundaries.
+  CHECK(solved >= cases * 3 / 4);
+  CHECK(both_active >= solved / 3);
 }

@@ -82,8 +82,10 @@ class BallBoundary {
 
   /// The joint minimum of several balls (at most kMaxBalls) with the held rows: v*_i on ball
   /// i's boundary where its multiplier σ_i > 0, inside it where σ_i = 0 (complementarity);
-  /// coupled secular equations solved by Newton on σ. false: no solution found (as above,
-  /// or Newton did not converge). One ball: boundary_point.
+  /// coupled secular equations solved by Newton on σ, clamped at σ ≥ 0. false: no solution
+  /// found (as above, or Newton gave up: σ repeated, which the clamp causes when a ball's σ
+  /// would go negative; about one joint solve in five in the demo's hold, where exact mode
+  /// then cuts at v/‖v‖). One ball: boundary_point.
   bool boundary_points(std::span<const BallTerm> balls, std::span<Vec3> v_star) noexcept;
 
   /// σ_i of the last solve (ball i's multiplier scaled: Hx + g + Cᵀν + Σ σ_i B_iᵀv*_i = 0).
