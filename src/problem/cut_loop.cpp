@@ -9,10 +9,16 @@ namespace {
 
 /// A ball's next boundary cut must find it at most this fraction of its last excess outside.
 constexpr double kBoundaryProgress = 0.1;
-/// Balls of lower dimension are cut at v/‖v‖: a 1-D ball's cut there is its boundary, and a
-/// disk's (the port RCM's, its polygon and last cuts kept between cycles) ends within the
-/// tolerance in one or two rounds, which cost less than one boundary point (docs/cycle.md).
+/// Balls of lower dimension are cut at v/‖v‖ on their own: a 1-D ball's cut there is its
+/// boundary, and a disk's (the port RCM's, its polygon and last cuts kept between cycles)
+/// ends within the tolerance in one or two rounds, which cost less than one boundary point
+/// (docs/cycle.md). With a ball of this dimension on its boundary they take the joint
+/// boundary point instead: cut at v/‖v‖ while that ball's cut moves, a disk closes in on its
+/// boundary by only a quarter per round.
 constexpr int kBoundaryCutMinDim = 3;
+/// A ball this far outside (‖v‖/r − 1) was reached by a step long enough to have run into
+/// bounds that its boundary minimum leaves: its boundary solve releases them first.
+constexpr double kLongStepExcess = 1.0;
 
 }  // namespace
 
@@ -104,11 +110,13 @@ void CutLoop::solve_joint() noexcept {
   const int count = balls_on_boundary(balls);
   if (count < 2) return;  // one ball: choose() solves it alone
   const auto on = std::span(balls).first(static_cast<std::size_t>(count));
+  const CycleBlocks& blocks = rows_->blocks();
+  if (std::none_of(on.begin(), on.end(), [&](int b) { return blocks.block(b).dim >= kBoundaryCutMinDim; })) return;
+  if (!factorized()) return;
   std::array<Vec3, BallBoundary::kMaxBalls> w{}, v_star{};
   std::array<BallTerm, BallBoundary::kMaxBalls> terms{};
-  const CycleBlocks& blocks = rows_->blocks();
   bool found = false;
-  for (bool hold_bounds : {true, false}) {  // bounds held may leave the balls out of reach
+  for (bool hold_bounds : {!release_first_, release_first_}) {  // held bounds may leave the balls out of reach
     if (found) break;
     hold_active(on, std::span(w).first(on.size()), hold_bounds);
     for (int i = 0; i < count; ++i) {
@@ -129,24 +137,31 @@ void CutLoop::solve_joint() noexcept {
   }
 }
 
+bool CutLoop::factorized() noexcept {
+  if (hessian_ == Hessian::unknown) hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
+  return hessian_ == Hessian::factorized;
+}
+
 bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
-  if (!config_->exact_boundary_cuts || !pb_ || rows_->blocks().block(b).dim < kBoundaryCutMinDim) return false;
+  if (!config_->exact_boundary_cuts || !pb_) return false;
+  const ConstraintBlock& blk = rows_->blocks().block(b);
   // A boundary cut that did not bring the ball's excess down tenfold (its active set was not
   // the one held) gives way to cuts at v/‖v‖ in this run, which always progress.
   double& last = excess_[static_cast<std::size_t>(b)];
-  const double excess = norm_k(v, rows_->blocks().block(b).dim) / rows_->blocks().plan_of(b).r_eff - 1.0;
+  const double excess = norm_k(v, blk.dim) / rows_->blocks().plan_of(b).r_eff - 1.0;
   if (!(excess < kBoundaryProgress * last)) return false;
-  last = excess;
-  if (hessian_ == Hessian::unknown) hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
-  if (hessian_ != Hessian::factorized) return false;
+  release_first_ = excess > kLongStepExcess;
   if (chosen_ < 0) solve_joint();
   for (int i = 0; i < chosen_; ++i) {
     if (chosen_block_[static_cast<std::size_t>(i)] != b) continue;
     dir = chosen_dir_[static_cast<std::size_t>(i)];
+    last = excess;
     return true;
   }
-  const ConstraintBlock& blk = rows_->blocks().block(b);
-  for (bool hold_bounds : {true, false}) {  // bounds held may leave the ball out of reach
+  if (blk.dim < kBoundaryCutMinDim) return false;
+  last = excess;
+  if (!factorized()) return false;
+  for (bool hold_bounds : {!release_first_, release_first_}) {  // held bounds may leave the ball out of reach
     Vec3 w, point;
     hold_active(std::span(&b, 1), std::span(&w, 1), hold_bounds);
     if (!ball_.boundary_point(blk.B, blk.dim, v, w, rows_->blocks().plan_of(b).r_eff, point)) continue;

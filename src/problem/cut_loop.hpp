@@ -27,7 +27,8 @@ class CutLoop final : private CutDirection {
 
  private:
   /// A ball's cut at the QP's minimum on it, the last solve's other active rows held
-  /// (CycleConfig::exact_boundary_cuts): jointly with the other balls on their boundary.
+  /// (CycleConfig::exact_boundary_cuts): jointly with the other balls on their boundary; a
+  /// disk or a 1-D ball only jointly with a 3-D one.
   bool choose(int b, const Vec3& v, Vec3& dir) noexcept override;
   /// Holds the last solve's active rows in ball_ but the cuts of `balls` (w: their Σ λⱼdⱼ)
   /// and, unless hold_bounds, the active bounds (released with their multipliers).
@@ -35,8 +36,11 @@ class CutLoop final : private CutDirection {
   /// The cut blocks outside their ball or on an active cut at the last solve, into `balls`;
   /// their count, −1 when more than balls.size().
   int balls_on_boundary(std::span<int> balls) const noexcept;
-  /// The joint boundary point of two or more balls on their boundary: the chosen_ directions.
+  /// The joint boundary point of two or more balls on their boundary, one of them of at
+  /// least three dimensions: the chosen_ directions.
   void solve_joint() noexcept;
+  /// H factorized in ball_ (once per run); false when it is not positive definite.
+  bool factorized() noexcept;
 
   enum class Hessian { unknown, factorized, failed };
 
@@ -48,6 +52,7 @@ class CutLoop final : private CutDirection {
   const QpProblem* pb_ = nullptr;  // the problem of the current run
   Hessian hessian_ = Hessian::unknown;
   std::vector<double> excess_;  // per block: ‖v‖/r − 1 at its last boundary cut of this run
+  bool release_first_ = false;  // the boundary solve of this cut tries the bounds released first
   int chosen_ = -1;             // directions found by solve_joint for the last solve (−1: not yet)
   std::array<int, BallBoundary::kMaxBalls> chosen_block_{};
   std::array<Vec3, BallBoundary::kMaxBalls> chosen_dir_{};
