@@ -20,6 +20,16 @@ constexpr int kBoundaryCutMinDim = 3;
 /// bounds that its boundary minimum leaves: its boundary solve releases them first.
 constexpr double kLongStepExcess = 1.0;
 
+/// The active bounds of a solve as a number (0: none): equal numbers, the same bounds.
+std::uint64_t bounds_signature(const QpResult& r) noexcept {
+  std::uint64_t signature = 0;
+  for (const ActiveConstraint& a : r.active)
+    if (a.kind == ConstraintKind::lower_bound || a.kind == ConstraintKind::upper_bound)
+      signature =
+          signature * 131 + 2 * static_cast<std::uint64_t>(a.index) + (a.kind == ConstraintKind::upper_bound) + 1;
+  return signature;
+}
+
 }  // namespace
 
 CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& config, int max_rows, int dof)
@@ -27,7 +37,8 @@ CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& con
       solver_(&solver),
       config_(&config),
       ball_(dof),
-      excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf) {
+      excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf),
+      cut_bounds_(static_cast<std::size_t>(rows.blocks().block_count()), 0) {
   warm_.reserve(static_cast<std::size_t>(max_rows + 2 * dof));
 }
 
@@ -36,6 +47,7 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   pb_ = &pb;
   hessian_ = Hessian::unknown;  // H is the same in every round of this run: factorized once
   std::fill(excess_.begin(), excess_.end(), kInf);
+  std::fill(cut_bounds_.begin(), cut_bounds_.end(), 0);
   warm_.clear();
   if (use_memory && config_->warm_start) rows_->add_remembered(pb, warm_);
   if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
@@ -146,20 +158,25 @@ bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
   if (!config_->exact_boundary_cuts || !pb_) return false;
   const ConstraintBlock& blk = rows_->blocks().block(b);
   // A boundary cut that did not bring the ball's excess down tenfold (its active set was not
-  // the one held) gives way to cuts at v/‖v‖ in this run, which always progress.
+  // the one held) gives way to cuts at v/‖v‖, which always progress, until the solve's
+  // active bounds change: a point from the new ones is another guess, not the same again.
   double& last = excess_[static_cast<std::size_t>(b)];
+  std::uint64_t& bounds = cut_bounds_[static_cast<std::size_t>(b)];
   const double excess = norm_k(v, blk.dim) / rows_->blocks().plan_of(b).r_eff - 1.0;
-  if (!(excess < kBoundaryProgress * last)) return false;
+  const std::uint64_t active_bounds = bounds_signature(solver_->result());
+  if (!(excess < kBoundaryProgress * last) && active_bounds == bounds) return false;
   release_first_ = excess > kLongStepExcess;
   if (chosen_ < 0) solve_joint();
   for (int i = 0; i < chosen_; ++i) {
     if (chosen_block_[static_cast<std::size_t>(i)] != b) continue;
     dir = chosen_dir_[static_cast<std::size_t>(i)];
     last = excess;
+    bounds = active_bounds;
     return true;
   }
   if (blk.dim < kBoundaryCutMinDim) return false;
   last = excess;
+  bounds = active_bounds;
   if (!factorized()) return false;
   for (bool hold_bounds : {!release_first_, release_first_}) {  // held bounds may leave the ball out of reach
     Vec3 w, point;

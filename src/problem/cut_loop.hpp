@@ -51,9 +51,10 @@ class CutLoop final : private CutDirection {
   BallBoundary ball_;
   const QpProblem* pb_ = nullptr;  // the problem of the current run
   Hessian hessian_ = Hessian::unknown;
-  std::vector<double> excess_;  // per block: ‖v‖/r − 1 at its last boundary cut of this run
-  bool release_first_ = false;  // the boundary solve of this cut tries the bounds released first
-  int chosen_ = -1;             // directions found by solve_joint for the last solve (−1: not yet)
+  std::vector<double> excess_;             // per block: ‖v‖/r − 1 at its last boundary cut of this run
+  std::vector<std::uint64_t> cut_bounds_;  // per block: the solve's active bounds at that cut (bounds_signature)
+  bool release_first_ = false;             // the boundary solve of this cut tries the bounds released first
+  int chosen_ = -1;                        // directions found by solve_joint for the last solve (−1: not yet)
   std::array<int, BallBoundary::kMaxBalls> chosen_block_{};
   std::array<Vec3, BallBoundary::kMaxBalls> chosen_dir_{};
 };
