@@ -97,6 +97,16 @@ void CutLoop::hold_active(std::span<const int> balls, std::span<Vec3> w, bool ho
   }
 }
 
+bool CutLoop::cut_3d_ball_active() const noexcept {
+  for (const ActiveConstraint& a : solver_->result().active) {
+    if (a.kind != ConstraintKind::inequality) continue;
+    const RowTag& t = rows_->tag(a.index);
+    if (t.kind == RowKind::outer && t.facet < 0 && rows_->blocks().block(t.block).dim >= kBoundaryCutMinDim)
+      return true;
+  }
+  return false;
+}
+
 int CutLoop::balls_on_boundary(std::span<int> balls) const noexcept {
   // The cut blocks outside their ball or held on a cut: the ones active at the joint minimum.
   const CycleBlocks& blocks = rows_->blocks();
@@ -157,6 +167,7 @@ bool CutLoop::factorized() noexcept {
 bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
   if (!config_->exact_boundary_cuts || !pb_) return false;
   const ConstraintBlock& blk = rows_->blocks().block(b);
+  if (blk.dim < kBoundaryCutMinDim && chosen_ < 0 && !cut_3d_ball_active()) return false;  // no joint point to take
   // A boundary cut that did not bring the ball's excess down tenfold (its active set was not
   // the one held) gives way to cuts at v/‖v‖, which always progress, until the solve's
   // active bounds change: a point from the new ones is another guess, not the same again.

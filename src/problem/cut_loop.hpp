@@ -39,6 +39,8 @@ class CutLoop final : private CutDirection {
   /// The joint boundary point of two or more balls on their boundary, one of them of at
   /// least three dimensions: the chosen_ directions.
   void solve_joint() noexcept;
+  /// A cut of a ball of kBoundaryCutMinDim or more dimensions is active at the last solve.
+  bool cut_3d_ball_active() const noexcept;
   /// H factorized in ball_ (once per run); false when it is not positive definite.
   bool factorized() noexcept;
 
