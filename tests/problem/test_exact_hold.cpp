@@ -61,9 +61,8 @@ TEST_CASE("exact mode holds a dot under tremor in few rounds with boundary cuts"
   const double mean_kelley = static_cast<double>(rounds_kelley) / ok;
   INFO("rounds per cycle: boundary " << mean_boundary << ", v/|v| " << mean_kelley << "; worst tip gap "
                                      << worst_tip_gap);
-  // Both balls (dot, port) violated at once are cut at their joint boundary point, the port's
-  // too: about two rounds (1.93–2.01 over seeds 1–5; 2.28 with the port cut at v/‖v‖ while
-  // the dot's cut moves), where the tangent cuts converge linearly.
+  // The dot cut at its boundary point with the port's cut held, the port at v/‖v‖: about two
+  // rounds (1.89–1.93 over seeds 0–3), where the tangent cuts converge linearly.
   CHECK(mean_boundary <= 2.2);
   CHECK(mean_kelley >= 4.0 * mean_boundary);
   // Cuts at v/‖v‖ stop at ‖v‖ ≤ r(1 + τ): a cut θ off the optimum lets v slide ≈ θr along it

@@ -84,8 +84,9 @@ class BallBoundary {
   /// i's boundary where its multiplier σ_i > 0, inside it where σ_i = 0 (complementarity);
   /// coupled secular equations solved by Newton on σ, clamped at σ ≥ 0. false: no solution
   /// found (as above, or Newton gave up: σ repeated, which the clamp causes when a ball's σ
-  /// would go negative; about one joint solve in five in the demo's hold, where exact mode
-  /// then cuts at v/‖v‖). One ball: boundary_point.
+  /// would go negative; about one solve in five on the demo's hold). One ball:
+  /// boundary_point. The cycle does not use it: there, one ball at a time with the others'
+  /// cuts held is cheaper for as many rounds (docs/cycle.md, "Boundary cuts").
   bool boundary_points(std::span<const BallTerm> balls, std::span<Vec3> v_star) noexcept;
 
   /// σ_i of the last solve (ball i's multiplier scaled: Hx + g + Cᵀν + Σ σ_i B_iᵀv*_i = 0).
