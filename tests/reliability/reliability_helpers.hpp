@@ -13,16 +13,12 @@
 #include <string>
 #include <vector>
 
+#include "support/numbered.hpp"
 #include "vfix/kinematics/urdf.hpp"
 
 namespace vfix::rel_test {
 
-/// prefix + number, built with += (GCC 12 warns falsely (-Wrestrict) on "literal" + std::string).
-inline std::string numbered(const char* prefix, long long i) {
-  std::string s(prefix);
-  s += std::to_string(i);
-  return s;
-}
+using test::numbered;
 
 inline std::string source_path(const std::string& rel) { return std::string(VFIX_SOURCE_DIR) + "/" + rel; }
 

@@ -37,19 +37,24 @@ std::string nested(int depth) {
 /// `cyclic`: l<n> is also the parent of l0, and root's only child is a link "side", so that
 /// l0..l<n> form a cycle the root does not reach.
 std::string long_chain(int n, bool cyclic) {
+  // Built with += only: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string.
   std::string xml = "<robot name=\"r\"><link name=\"root\"/>";
   xml.reserve(static_cast<std::size_t>(n) * 130);
-  for (int i = 0; i <= n; ++i) xml += "<link name=\"l" + std::to_string(i) + "\"/>";
-  const std::string last = "l" + std::to_string(n);
-  xml += cyclic ? "<link name=\"side\"/><joint name=\"to_side\" type=\"fixed\"><parent link=\"root\"/>"
-                  "<child link=\"side\"/></joint><joint name=\"back\" type=\"fixed\"><parent link=\"" +
-                      last + "\"/><child link=\"l0\"/></joint>"
-                : "<joint name=\"first\" type=\"fixed\"><parent link=\"root\"/><child link=\"l0\"/></joint>";
-  for (int i = 0; i < n; ++i)
-    xml += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"l" + std::to_string(i) +
-           "\"/><child link=\"l" + std::to_string(i + 1) +
-           "\"/><axis xyz=\"0 0 1\"/>"
-           "<limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint>";
+  auto link = [](long long i) { return rel_test::numbered("l", i); };
+  for (int i = 0; i <= n; ++i) ((xml += "<link name=\"") += link(i)) += "\"/>";
+  if (cyclic) {
+    xml +=
+        "<link name=\"side\"/><joint name=\"to_side\" type=\"fixed\"><parent link=\"root\"/>"
+        "<child link=\"side\"/></joint><joint name=\"back\" type=\"fixed\"><parent link=\"";
+    (xml += link(n)) += "\"/><child link=\"l0\"/></joint>";
+  } else {
+    xml += "<joint name=\"first\" type=\"fixed\"><parent link=\"root\"/><child link=\"l0\"/></joint>";
+  }
+  for (int i = 0; i < n; ++i) {
+    ((xml += "<joint name=\"") += rel_test::numbered("j", i)) += "\" type=\"revolute\"><parent link=\"";
+    ((xml += link(i)) += "\"/><child link=\"") += link(i + 1);
+    xml += "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint>";
+  }
   return xml + "</robot>";
 }
 

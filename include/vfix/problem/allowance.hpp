@@ -67,13 +67,12 @@ inline double cut_allowance(double radius, const CycleConfig& config) noexcept {
 /// What `form` lets the block's value exceed `radius` by (before the solver's own slack).
 /// @param radius the radius the form is built on: the block's radius, or a recovering
 ///        block's effective radius [m or rad]
-/// @param cos_coverage cos θ of the block's facet set, if the caller has it (else computed)
+/// @param cos_coverage cos θ of the block's facet set (used by the facet form only)
 inline double block_allowance(BlockForm form, double radius, const ConstraintBlock& block, const CycleConfig& config,
-                              double cos_coverage = 0.0) noexcept {
+                              double cos_coverage) noexcept {
   switch (form) {
     case BlockForm::facets:
-      return cos_coverage > 0.0 ? facet_allowance_cos(radius, cos_coverage, block.conservative)
-                                : facet_allowance(radius, block.facets->coverage_angle, block.conservative);
+      return facet_allowance_cos(radius, cos_coverage, block.conservative);
     case BlockForm::cuts:
       return cut_allowance(radius, config);
     case BlockForm::none:
@@ -82,6 +81,13 @@ inline double block_allowance(BlockForm form, double radius, const ConstraintBlo
       return 0.0;
   }
   return 0.0;
+}
+
+/// The same with cos θ of the block's facet set computed.
+inline double block_allowance(BlockForm form, double radius, const ConstraintBlock& block,
+                              const CycleConfig& config) noexcept {
+  const double cos_coverage = form == BlockForm::facets ? std::cos(block.facets->coverage_angle) : 1.0;
+  return block_allowance(form, radius, block, config, cos_coverage);
 }
 
 /// The solver's own tolerance on a block, added to its form's allowance: SLSQP's

@@ -3,16 +3,12 @@
 #include <sstream>
 #include <string>
 
+#include "../../support/numbered.hpp"
 #include "vfix/core/types.hpp"
 
 namespace vfix::reliability {
 
-/// prefix + number, built with += (GCC 12 warns falsely (-Wrestrict) on "literal" + std::string).
-inline std::string numbered(const char* prefix, long long i) {
-  std::string s(prefix);
-  s += std::to_string(i);
-  return s;
-}
+using test::numbered;
 
 inline std::string fmt(double v) {
   std::ostringstream os;
