@@ -3,6 +3,8 @@
 // one round, where cuts at v/‖v‖ take many, and both meet the dot to the cut tolerance.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "problem_testing.hpp"
@@ -70,4 +72,32 @@ TEST_CASE("exact mode holds a dot under tremor in few rounds with boundary cuts"
   // through the lever of the shaft (a factor of up to 10 here).
   const double tau = cfg.exact_tolerance;
   CHECK(worst_tip_gap <= (kEpsilon + 1e-5) * std::sqrt(2.0 * tau) * 10.0);
+}
+
+TEST_CASE("exact mode holds a dot under a hand's tremor in about one round", "[problem][exact][hold]") {
+  // The hand asks for the dot's centre plus a 150 µm, 10 Hz tremor: each cycle's step runs
+  // into increment limits before the dot's cut is in, and the short step onto the ball leaves
+  // them. A boundary point that held them would miss (2.3 rounds per cycle when the bounds
+  // are always held first; 1.0 when a ball more than its radius outside releases them).
+  const RobotModel robot = retinal_robot();
+  VecX q(6);
+  q << 0.3, -0.6, 0.0, 0.1, 0.1, 0.0;
+  const ToolState s = state_at(robot, q);
+  CycleSolver solver = hold_solver(robot, s, true);
+  const CycleConfig& cfg = solver.config();
+  const int cycles = vfix::test::count(400);
+  long rounds = 0;
+  for (int k = 0; k < cycles; ++k) {
+    const double phase = 2.0 * std::numbers::pi * 10.0 * cfg.dt * k;
+    const Vec3 tremor = 1.5e-4 * Vec3(std::sin(phase), std::sin(phase + 2.1), std::sin(phase + 4.2));
+    OperatorInput in;
+    in.linear = s.tip + tremor - state_at(robot, q).tip;
+    const CycleResult& r = solver.step(q, in);
+    INFO("cycle " << k);
+    REQUIRE(r.status == CycleStatus::ok);
+    CHECK(r.residuals[0] <= kEpsilon * cfg.exact_tolerance + cfg.second_order_tolerance + cfg.verify_tolerance);
+    rounds += r.rounds;
+    q += r.dq;
+  }
+  CHECK(static_cast<double>(rounds) / cycles <= 1.5);
 }
