@@ -151,19 +151,50 @@ bool secular_newton(JointBalls& joint, Multipliers& sigma) noexcept {
 
 BallBoundary::BallBoundary(int max_vars)
     : llt_(max_vars),
+      inverse_factor_(MatX::Zero(max_vars, max_vars)),
       basis_(MatX::Zero(max_vars, max_vars)),
       yb_(MatX::Zero(max_vars, kMaxStack)),
       force_(VecX::Zero(max_vars)) {}
 
-bool BallBoundary::factorize(const MatX& H, int n) noexcept {
+bool BallBoundary::start(int n) noexcept {
   held_ = 0;
   force_.setZero();
   n_ = n;
   factorized_ = false;
-  if (n <= 0 || n > basis_.rows()) return false;
+  return n > 0 && n <= basis_.rows();
+}
+
+bool BallBoundary::factorize(const MatX& H, int n) noexcept {
+  if (!start(n)) return false;
   llt_.compute(H.topLeftCorner(n, n));
+  from_inverse_ = false;
   factorized_ = llt_.info() == Eigen::Success;
   return factorized_;
+}
+
+bool BallBoundary::use_inverse_factor(const MatX& U, int n) noexcept {
+  if (!start(n) || U.rows() < n || U.cols() < n) return false;
+  for (int i = 0; i < n; ++i)
+    if (!(U(i, i) > 0.0 && std::isfinite(U(i, i)))) return false;
+  inverse_factor_.topLeftCorner(n, n) = U.topLeftCorner(n, n);
+  from_inverse_ = true;
+  factorized_ = true;
+  return true;
+}
+
+template <class Column>
+void BallBoundary::whiten(Column&& y) const noexcept {
+  if (!from_inverse_) {
+    llt_.matrixL().solveInPlace(y);
+    return;
+  }
+  // L⁻¹ = Uᵀ, lower triangular: entry i takes entries 0…i, so from the last one down in place.
+  for (int i = n_ - 1; i >= 0; --i) {
+    const double* u = &inverse_factor_(0, i);
+    double s = 0.0;
+    for (int k = 0; k <= i; ++k) s += u[k] * y[k];
+    y[i] = s;
+  }
 }
 
 template <class Column>
@@ -176,7 +207,7 @@ void BallBoundary::off_held(Column&& y) const noexcept {
 void BallBoundary::add_held() noexcept {
   if (!factorized_) return;
   auto y = basis_.col(held_).head(n_);
-  llt_.matrixL().solveInPlace(y);
+  whiten(y);
   const double length = y.norm();
   off_held(y);
   const double rest = y.norm();
@@ -201,7 +232,7 @@ int BallBoundary::load_map(std::span<const BallTerm> balls, StackMat& M, StackVe
     for (int i = 0; i < t.k; ++i, ++K) {
       auto y = yb_.col(K).head(n_);
       for (int j = 0; j < n_; ++j) y[j] = (*t.B)(i, j);
-      llt_.matrixL().solveInPlace(y);
+      whiten(y);
       scale_[K] = y.squaredNorm();
       off_held(y);
     }
@@ -216,7 +247,7 @@ int BallBoundary::load_map(std::span<const BallTerm> balls, StackMat& M, StackVe
   // The released rows' force: v0 += B P f = Yᵀ (L⁻¹f projected off the held rows).
   auto f = force_.head(n_);
   if (f.squaredNorm() > 0.0) {
-    llt_.matrixL().solveInPlace(f);
+    whiten(f);
     off_held(f);
     for (int i = 0; i < K; ++i) v0[i] += yb_.col(i).head(n_).dot(f);
     f.setZero();

@@ -93,7 +93,12 @@ void CutLoop::hold_active(int ball, Vec3& w, bool hold_bounds) noexcept {
 }
 
 bool CutLoop::factorized() noexcept {
-  if (hessian_ == Hessian::unknown) hessian_ = ball_.factorize(pb_->H, pb_->n) ? Hessian::factorized : Hessian::failed;
+  if (hessian_ == Hessian::unknown) {
+    // The solver's factor of this run's H when it has one (the same H in every round).
+    const MatX* inverse = solver_->inverse_factor();
+    const bool ok = inverse != nullptr ? ball_.use_inverse_factor(*inverse, pb_->n) : ball_.factorize(pb_->H, pb_->n);
+    hessian_ = ok ? Hessian::factorized : Hessian::failed;
+  }
   return hessian_ == Hessian::factorized;
 }
 

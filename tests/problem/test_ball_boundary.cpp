@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/LU>
+#include <limits>
 #include <random>
 
 #include "problem_testing.hpp"
@@ -95,9 +96,21 @@ double oracle_sigma(const BallProblem& p, double r) {
   return 0.5 * (lo + hi);
 }
 
-BallBoundary loaded(const BallProblem& p, int bounds) {
+/// U = L⁻ᵀ of H = LLᵀ, as ActiveSetQp::inverse_factor() gives it.
+MatX inverse_factor(const MatX& H) {
+  const Eigen::LLT<MatX> llt(H);
+  MatX U = MatX::Identity(H.rows(), H.cols());
+  llt.matrixU().solveInPlace(U);
+  return U;
+}
+
+/// The problem's H factorized by BallBoundary itself, or given as the QP's inverse factor.
+BallBoundary loaded(const BallProblem& p, int bounds, bool from_inverse = false) {
   BallBoundary ball(p.n);
-  REQUIRE(ball.factorize(p.H, p.n));
+  if (from_inverse)
+    REQUIRE(ball.use_inverse_factor(inverse_factor(p.H), p.n));
+  else
+    REQUIRE(ball.factorize(p.H, p.n));
   for (int i = 0; i < p.C.rows(); ++i) {
     if (i < bounds)
       ball.hold_variable(i % p.n);
@@ -117,7 +130,8 @@ TEST_CASE("BallBoundary finds the KKT point of the ball-constrained QP with rows
     const BallProblem p = random_problem(rng, bounds);
     const Vec3 v_free = value(p, penalized_minimum(p, 0.0));
     const double r = uniform(rng, 0.05, 0.9) * v_free.norm();
-    BallBoundary ball = loaded(p, bounds);
+    const bool from_inverse = t % 2 == 1;
+    BallBoundary ball = loaded(p, bounds, from_inverse);
     // From a KKT point with 0, 1 or 2 cuts at random directions (2 only when k ≥ 2).
     const int cuts = std::min(t % 3, p.k - 1 + (p.k == 1 ? 1 : 0));
     MatX D(cuts, p.k);
@@ -129,7 +143,8 @@ TEST_CASE("BallBoundary finds the KKT point of the ball-constrained QP with rows
     }
     const auto [x_cut, w] = cut_point(p, D, r);
     Vec3 v_star;
-    INFO("case " << t << ": n " << p.n << ", k " << p.k << ", held " << p.C.rows() << ", cuts " << cuts);
+    INFO("case " << t << ": n " << p.n << ", k " << p.k << ", held " << p.C.rows() << ", cuts " << cuts
+                 << (from_inverse ? ", from the inverse factor" : ""));
     REQUIRE(ball.boundary_point(p.B, p.k, value(p, x_cut), w, r, v_star));
     const double sigma = oracle_sigma(p, r);
     const Vec3 v_oracle = value(p, penalized_minimum(p, sigma));
@@ -155,6 +170,15 @@ TEST_CASE("BallBoundary reports no boundary point when the ball is not active or
   MatX not_definite = MatX::Zero(p.n, p.n);
   CHECK_FALSE(ball.factorize(not_definite, p.n));
   CHECK_FALSE(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 0.5 * v_free.norm(), v_star));
+  // An inverse factor with a zero or non-finite pivot is refused the same way.
+  MatX U = inverse_factor(p.H);
+  U(p.n - 1, p.n - 1) = 0.0;
+  CHECK_FALSE(ball.use_inverse_factor(U, p.n));
+  CHECK_FALSE(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 0.5 * v_free.norm(), v_star));
+  U(p.n - 1, p.n - 1) = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(ball.use_inverse_factor(U, p.n));
+  CHECK(ball.use_inverse_factor(inverse_factor(p.H), p.n));
+  CHECK(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 0.5 * v_free.norm(), v_star));
 }
 
 namespace {

@@ -43,6 +43,10 @@ class BallBoundary {
   /// Starts a problem with Hessian H (its leading n×n) and no held rows. Real-time.
   /// @return false when H is not positive definite (no boundary point then)
   bool factorize(const MatX& H, int n) noexcept;
+  /// Starts a problem from U = L⁻ᵀ of H = LLᵀ (upper triangular, its leading n×n), as
+  /// ActiveSetQp::inverse_factor() keeps it: no factorization of its own. Real-time.
+  /// @return false when U's diagonal is not positive and finite
+  bool use_inverse_factor(const MatX& U, int n) noexcept;
 
   /// Holds the row cᵀx = const (an n-vector expression: a row of A or E, or a unit vector for
   /// a bound). A row dependent on the held ones (in the H⁻¹ metric) is ignored. Real-time.
@@ -101,12 +105,19 @@ class BallBoundary {
   /// M and v0 of the balls stacked; their dimension K, −1 on a bad ball.
   int load_map(std::span<const BallTerm> balls, StackMat& M, StackVec& v0) noexcept;
 
+  /// Forgets the last problem; false when n is out of the storage's range.
+  bool start(int n) noexcept;
   void add_held() noexcept;
+  /// y ← L⁻¹y (the H⁻¹ metric's coordinates), from whichever factor the problem started with.
+  template <class Column>
+  void whiten(Column&& y) const noexcept;
   /// y minus its part in the span of the held basis.
   template <class Column>
   void off_held(Column&& y) const noexcept;
 
   Eigen::LLT<MatX> llt_;
+  MatX inverse_factor_;  // U = L⁻ᵀ, leading n×n, when given (use_inverse_factor)
+  bool from_inverse_ = false;
   MatX basis_;  // orthonormal basis of L⁻¹Cᵀ, leading n×held_
   MatX yb_;     // L⁻¹Bᵀ projected off the held basis, n × kMaxStack
   VecX force_;  // Σ μc of the released rows

@@ -134,6 +134,10 @@ class ActiveSetQp {
   int max_eq() const noexcept { return max_eq_; }
   /// Whether the last factorization had to regularize a semidefinite H.
   bool regularized() const noexcept { return rho_ > 0.0; }
+  /// L⁻ᵀ of the last factorization H = LLᵀ (upper triangular, its leading n×n), for callers
+  /// that need H⁻¹ of the same problem; nullptr when there is none or it is of a regularized
+  /// H + ρI. Valid until the next solve that factorizes.
+  const MatX* inverse_factor() const noexcept { return factorized_ && rho_ == 0.0 ? &J0_ : nullptr; }
 
  private:
   enum class Outcome { solved, infeasible, max_iterations, invalid_input, numerical_error };
