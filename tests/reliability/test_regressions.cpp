@@ -65,10 +65,15 @@ TEST_CASE("regression: a box QP whose Hessian's small eigenvalues lie below the 
   INFO("status " << to_string(r.status) << ", iterations " << r.iterations);
   REQUIRE(r.status == QpStatus::solved);
   check_box_kkt(pb, r);
-  // And with the refinement cut short, the tolerance decides: 1e-30 accepts nothing.
+  // With the refinement cut short and nothing accepted (1e-30), the passes run out; H is
+  // definite, so the last solve, with H itself, answers instead of the hold.
   QpSettings strict;
   strict.max_refinements = 3;
   strict.refinement_acceptance = 1e-30;
   ActiveSetQp strict_solver(pb.n, 0, 0, strict);
-  CHECK(strict_solver.solve(pb).status == QpStatus::max_iterations);
+  const QpResult& s = strict_solver.solve(pb);
+  REQUIRE(s.status == QpStatus::solved);
+  CHECK_FALSE(strict_solver.regularized());
+  check_box_kkt(pb, s);
+  CHECK(s.objective <= r.objective + 1e-12 * std::abs(r.objective));
 }

@@ -1,10 +1,13 @@
 // ActiveSetQp on the degenerate Hessians the long property run found: entries of H in the
 // subnormal range (the Givens rotations' a² + b² underflowed to 0), and box QPs whose H is
 // semidefinite to round-off (the proximal refinement crept along the flat direction until
-// its passes ran out), and a row whose near-zero entries tie it to the bounds. Oracles: the
-// KKT conditions, the same QP with the tiny entries set to zero, and the box's closed-form
-// reach of a single row.
+// its passes ran out), definite Hessians too ill-conditioned for the definiteness test (the
+// passes crept along their small eigenvalues), and a row whose near-zero entries tie it to
+// the bounds. Oracles: the KKT conditions, the same QP with the tiny entries set to zero,
+// NLopt's SLSQP on the same QP, and the box's closed-form reach of a single row.
 #include <catch2/catch.hpp>
+
+#include <Eigen/QR>
 
 #include <cmath>
 #include <limits>
@@ -14,6 +17,7 @@
 #include "solvers/qp_testing.hpp"
 #include "support/seed.hpp"
 #include "vfix/solvers/active_set_qp.hpp"
+#include "vfix/solvers/nlopt_sqp.hpp"
 #include "vfix/solvers/qp_json.hpp"
 
 using namespace vfix;
@@ -165,6 +169,60 @@ TEST_CASE("active set: seeded random box QPs with a rank-deficient Hessian of la
     ActiveSetQp qp(n, 1);
     const QpResult& r = qp.solve(pb);
     INFO("case " << c << ", n " << n << ", weight " << w << ": " << test::check_kkt(pb, r).str());
+    REQUIRE(r.status == QpStatus::solved);
+    CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+  }
+}
+
+TEST_CASE("active set: a definite box QP too ill-conditioned for the definiteness test (property case 854)",
+          "[regression]") {
+  // H's eigenvalues run from 0.02 to 5e8: the trace test calls it semidefinite, and the
+  // proximal passes at the floor of ρ (5) contracted by 0.996 a pass until they ran out.
+  const QpProblem pb = dumped("ill_conditioned_box_case854.json");
+  ActiveSetQp qp(pb.n, pb.m);
+  const QpResult& r = qp.solve(pb);
+  INFO(test::check_kkt(pb, r).str());
+  REQUIRE(r.status == QpStatus::solved);
+  CHECK(test::check_kkt(pb, r).worst() < kKktTol);
+  CHECK_FALSE(qp.regularized());  // the answer of H itself
+  NloptSqp sqp(pb.n, pb.m, 0);
+  const QpResult& o = sqp.solve(pb);
+  REQUIRE(o.status == QpStatus::solved);
+  CHECK(r.objective <= o.objective + 1e-9 * std::abs(o.objective));
+  CHECK((r.x - o.x).cwiseAbs().maxCoeff() <= 1e-9);
+}
+
+TEST_CASE("active set: seeded random box QPs with one stiff eigenvalue and several below the floor of ρ",
+          "[regression]") {
+  // As in case 854: H = Q diag(λ) Qᵀ with one stiff eigenvalue of 1e8…1e9 (a heavily weighted
+  // term) and the others 1e-2…1e1, below the refinement's floor ρ_min = 1e-8 of the stiff one
+  // (condition 1e7…1e11: the trace test calls H semidefinite). The unconstrained minimum lies
+  // 1e-5 along the soft directions, the box presses on half the joints and leaves the others
+  // free: the passes contract by ρ/(ρ + λ) ≈ 1 along several soft directions at once.
+  std::mt19937_64 rng(test::seed() + 5);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const int cases = test::count(200);
+  for (int c = 0; c < cases; ++c) {
+    const int n = 3 + static_cast<int>(U(rng) * 6);
+    QpProblem pb(n, 0);
+    const MatX Q = Eigen::HouseholderQR<MatX>(MatX::NullaryExpr(n, n, [&] { return N(rng); })).householderQ();
+    VecX lambda(n), along(n);
+    lambda[0] = std::pow(10.0, 8.0 + U(rng));
+    along[0] = 1e-9 * N(rng);
+    for (int k = 1; k < n; ++k) lambda[k] = std::pow(10.0, -2.0 + 3.0 * U(rng)), along[k] = 3e-5 * N(rng);
+    pb.H = Q * lambda.asDiagonal() * Q.transpose();
+    pb.H = 0.5 * (pb.H + pb.H.transpose()).eval();
+    const VecX x_free = Q * along;
+    pb.g.head(n) = -pb.H * x_free;
+    for (int j = 0; j < n; ++j) {
+      const double reach = std::abs(x_free[j]) * (j % 2 == 0 ? 0.3 + 0.6 * U(rng) : 3.0 + U(rng)) + 1e-9;
+      pb.lb[j] = -reach;
+      pb.ub[j] = reach;
+    }
+    ActiveSetQp qp(n, 1);
+    const QpResult& r = qp.solve(pb);
+    INFO("case " << c << ", n " << n << ", λ " << lambda.transpose() << ": " << test::check_kkt(pb, r).str());
     REQUIRE(r.status == QpStatus::solved);
     CHECK(test::check_kkt(pb, r).worst() < kKktTol);
   }

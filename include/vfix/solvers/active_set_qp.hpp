@@ -143,7 +143,14 @@ class ActiveSetQp {
   enum class Outcome { solved, infeasible, max_iterations, invalid_input, numerical_error };
 
   bool validate(const QpProblem& pb) noexcept;
-  bool cholesky(const QpProblem& pb, double rho, double scale) noexcept;
+  /// How definite H + ρI must be to be factorized: as the settings say (every pivot and the
+  /// estimate 1/trace(H⁻¹) of the smallest eigenvalue above definiteness_tolerance · scale),
+  /// or only above round-off (pivots above kRoundoffPivot · scale).
+  enum class Definiteness { settings, roundoff };
+  static constexpr double kRoundoffPivot = 1e3 * std::numeric_limits<double>::epsilon();
+  /// H + ρI = LLᵀ and J0 = L⁻ᵀ; false when H + ρI is not definite enough.
+  bool cholesky(const QpProblem& pb, double rho, double scale,
+                Definiteness definiteness = Definiteness::settings) noexcept;
   Outcome factorize(const QpProblem& pb) noexcept;
   void reset_active() noexcept;
   void clear_skipped() noexcept;
@@ -186,6 +193,15 @@ class ActiveSetQp {
   Outcome refine(const QpProblem& pb) noexcept;
   /// Up to max_refinements proximal passes; jump: extrapolate() when they creep.
   Outcome proximal_passes(const QpProblem& pb, bool jump) noexcept;
+  /// After the passes ran out: the solve with H itself from their active set, kept when it is
+  /// stationary and no worse than their point (x restored otherwise).
+  bool exact_pass(const QpProblem& pb) noexcept;
+  /// ½xᵀHx + gᵀx at the current x (z_ holds Hx afterwards).
+  double objective_here(const QpProblem& pb) noexcept;
+  /// The stationarity residual of the current x and multipliers, relative to its terms.
+  double stationarity_error(const QpProblem& pb) noexcept;
+  /// The exact pass's largest stationarity_error(): round-off of H's own size.
+  static constexpr double kStationarity = 1e-9;
   /// Moves x along the last refinement pass's direction to the minimum on the feasible ray;
   /// false (x unchanged) when that gains nothing over another pass.
   bool extrapolate(const QpProblem& pb) noexcept;

@@ -1,6 +1,7 @@
 #pragma once
 // ActiveSetQp, the refinement of a regularized solve (semidefinite H): proximal-point passes,
-// and the jump along a direction in which H is flat when the passes only creep along it.
+// the jump along a direction in which H is flat when the passes only creep along it, and the
+// solve with H itself when H was definite after all, only too ill-conditioned for the test.
 // Part of vfix/solvers/active_set_qp.hpp (header-only): include that.
 #include "vfix/solvers/active_set_qp.hpp"
 
@@ -8,11 +9,64 @@ namespace vfix {
 
 inline ActiveSetQp::Outcome ActiveSetQp::refine(const QpProblem& pb) noexcept {
   if (settings_.max_refinements == 0) return Outcome::solved;  // the regularized solution
-  const Outcome out = proximal_passes(pb, false);
+  Outcome out = proximal_passes(pb, false);
   if (out != Outcome::max_iterations) return out;
   // The passes ran out, creeping along a direction in which H is flat (a box QP with a
   // semidefinite H): as many passes again, now jumping along that direction when they creep.
-  return proximal_passes(pb, true);
+  out = proximal_passes(pb, true);
+  if (out != Outcome::max_iterations) return out;
+  return exact_pass(pb) ? Outcome::solved : Outcome::max_iterations;
+}
+
+inline double ActiveSetQp::objective_here(const QpProblem& pb) noexcept {
+  const int n = n_;
+  z_.head(n).noalias() = pb.H.topLeftCorner(n, n) * x_.head(n);
+  return 0.5 * x_.head(n).dot(z_.head(n)) + pb.g.head(n).dot(x_.head(n));
+}
+
+inline double ActiveSetQp::stationarity_error(const QpProblem& pb) noexcept {
+  // ‖Hx + g − Σ uₖcₖ‖∞ over the size of its terms (the ≥ form's stationarity; z_ = Hx).
+  const int n = n_;
+  objective_here(pb);
+  w_.head(n) = z_.head(n) + pb.g.head(n);
+  double size = z_.head(n).cwiseAbs().maxCoeff() + pb.g.head(n).cwiseAbs().maxCoeff();
+  for (int k = 0; k < q_; ++k) {
+    load_normal(pb, act_[static_cast<std::size_t>(k)]);
+    w_.head(n) -= u_[k] * c_.head(n);
+    size += std::abs(u_[k]) * c_.head(n).cwiseAbs().maxCoeff();
+  }
+  return w_.head(n).cwiseAbs().maxCoeff() / std::max(size, std::numeric_limits<double>::min());
+}
+
+inline bool ActiveSetQp::exact_pass(const QpProblem& pb) noexcept {
+  // H can be definite yet fail the trace test (condition above ~1/definiteness_tolerance):
+  // then ρ stays far above its small eigenvalues and the passes creep along them. One solve
+  // with H itself from the passes' active set ends it. The trace test guarded against a
+  // semidefinite H, so the solve must earn its place: stationary to round-off in H's own
+  // terms, and no worse than the passes' point (both are feasible).
+  const int n = n_;
+  const double f_passes = objective_here(pb);
+  xprev_.head(n) = x_.head(n);
+  ws_.clear();
+  for (int k = 0; k < q_; ++k) ws_.push_back(act_[static_cast<std::size_t>(k)]);
+  const double rho = rho_;
+  bool kept = cholesky(pb, 0.0, scale_, Definiteness::roundoff);
+  if (kept) {
+    reset_active();
+    gbuf_.head(n) = pb.g.head(n);
+    start_unconstrained();
+    Outcome out = add_equalities(pb);
+    if (out == Outcome::solved) out = add_working_set(pb, ws_);
+    if (out == Outcome::solved) out = iterate(pb);
+    kept = out == Outcome::solved && x_.head(n).allFinite() && stationarity_error(pb) <= kStationarity &&
+           objective_here(pb) <= f_passes + settings_.refinement_acceptance * (1.0 + std::abs(f_passes));
+  }
+  if (!kept) {
+    x_.head(n) = xprev_.head(n);
+    rho_ = rho;
+    factorized_ = false;  // J0 may hold the attempt's factor: the next solve factorizes anew
+  }
+  return kept;
 }
 
 inline ActiveSetQp::Outcome ActiveSetQp::proximal_passes(const QpProblem& pb, bool jump) noexcept {

@@ -77,11 +77,12 @@ inline bool ActiveSetQp::validate(const QpProblem& pb) noexcept {
   return true;  // A and b are checked by the first pass over the rows (iterate()).
 }
 
-inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale) noexcept {
+inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale, Definiteness definiteness) noexcept {
   // H + ρI = LLᵀ from the lower triangle (L kept in J_ as scratch), column by column with
   // contiguous axpys; then J0 = L⁻ᵀ by solving Lᵀ J0 = I, one column at a time.
   const int n = pb.n;
-  const double tiny = settings_.definiteness_tolerance * scale;
+  const bool tested = definiteness == Definiteness::settings;
+  const double tiny = (tested ? settings_.definiteness_tolerance : kRoundoffPivot) * scale;
   for (int j = 0; j < n; ++j) {
     double* lj = &J_(0, j);
     const double* hj = &pb.H(0, j);
@@ -112,7 +113,7 @@ inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale)
     }
   }
   // Pivots can stay far above λ_min(H); trace(H⁻¹) = ‖L⁻¹‖_F² ∈ [1/λ_min, n/λ_min] does not.
-  if (!(J0.squaredNorm() * settings_.definiteness_tolerance * scale < 1.0)) return false;
+  if (tested && !(J0.squaredNorm() * settings_.definiteness_tolerance * scale < 1.0)) return false;
   rho_ = rho;
   return true;
 }
