@@ -80,7 +80,9 @@ struct QpSettings {
   double refinement_tolerance = 1e-12;
   /// When the passes run out first (eigenvalues of H far below ρ contract slowly), the last
   /// iterate — feasible, as every pass's is — still counts as solved if its stationarity
-  /// error ρ‖x⁺ − x⁻‖ is at most this · (1 + ‖g‖); otherwise max_iterations [-, relative].
+  /// error ρ‖x⁺ − x⁻‖ is at most this · (1 + ‖g‖); otherwise a last solve with H itself is
+  /// kept if it is stationary to round-off and its objective exceeds the passes' by at most
+  /// this · (1 + |f|), and the result is max_iterations when it is not [-, relative].
   double refinement_acceptance = 1e-8;
 };
 
