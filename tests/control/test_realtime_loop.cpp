@@ -87,8 +87,9 @@ TEST_CASE("realtime loop: paced by the wall clock, every cycle in the telemetry 
   CHECK(rig.controller.counters().cycles == cycles);
   CHECK(rig.driver.cycles() == cycles);
   CHECK(rig.driver.state() == LifecycleState::inactive);  // wait() stopped the controller
-  // A grid of 300 periods takes at least 299 periods of wall time (the simulated clock: ~0).
-  CHECK(st.wall_s >= (cycles - 1) * kPeriod);
+  // A grid of 300 periods takes at least 299 periods of wall time (the simulated clock: ~0),
+  // less the first wake-up's lateness: the wall time starts at that wake-up, the grid before it.
+  CHECK(st.wall_s >= (cycles - 1) * kPeriod - st.max_wakeup_latency_s);
   CHECK(st.period_s.count == static_cast<std::size_t>(cycles - 1));
   CHECK(st.period_s.median == Approx(kPeriod).epsilon(0.1));  // sanity only: the machine is shared
   CHECK(st.wakeup_latency_s.count == static_cast<std::size_t>(cycles));
