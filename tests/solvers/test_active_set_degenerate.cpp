@@ -195,10 +195,11 @@ TEST_CASE("active set: a definite box QP too ill-conditioned for the definitenes
 TEST_CASE("active set: seeded random box QPs with one stiff eigenvalue and several below the floor of ρ",
           "[regression]") {
   // As in case 854: H = Q diag(λ) Qᵀ with one stiff eigenvalue of 1e8…1e9 (a heavily weighted
-  // term) and the others 1e-2…1e1, below the refinement's floor ρ_min = 1e-8 of the stiff one
-  // (condition 1e7…1e11: the trace test calls H semidefinite). The unconstrained minimum lies
-  // 1e-5 along the soft directions, the box presses on half the joints and leaves the others
-  // free: the passes contract by ρ/(ρ + λ) ≈ 1 along several soft directions at once.
+  // term) and the others 1e-2…1e1, mostly below the refinement's floor ρ_min = 1e-8 of the
+  // stiff one (1…10). The condition is 1e7…1e11: the trace test calls the worse ones
+  // semidefinite, the others are solved as they are. The unconstrained minimum lies 1e-5 along
+  // the soft directions, the box presses on half the joints and leaves the others free: the
+  // passes contract by ρ/(ρ + λ) ≈ 1 along several soft directions at once.
   std::mt19937_64 rng(test::seed() + 5);
   std::normal_distribution<double> N(0.0, 1.0);
   std::uniform_real_distribution<double> U(0.0, 1.0);
