@@ -30,6 +30,7 @@
 #include "vfix/solvers/qp_json.hpp"
 #include "vfix/solvers/qp_result.hpp"
 #include "vfix/solvers/small_lu.hpp"
+#include "vfix/solvers/symmetric_eigen3.hpp"
 #include "vfix/problem/allowance.hpp"
 #include "vfix/problem/ball_boundary.hpp"
 #include "vfix/problem/cycle_solver.hpp"

@@ -1,17 +1,26 @@
 // The minimum of the quadratic on a ball's boundary with rows held (the secular equation).
 #include "vfix/problem/ball_boundary.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 
 #include "vfix/solvers/small_lu.hpp"
+#include "vfix/solvers/symmetric_eigen3.hpp"
 
 namespace vfix {
 
 namespace {
+
+/// Σ a_i b_i in index order: the vectors here are a few entries long, where a loop beats
+/// Eigen's dynamic-size dispatch.
+double dot(const double* a, const double* b, int n) noexcept {
+  double s = 0.0;
+  for (int i = 0; i < n; ++i) s += a[i] * b[i];
+  return s;
+}
 
 /// A held row whose part outside the span of the earlier ones (H⁻¹ metric) is below this
 /// fraction of its length depends on them [-, a sine].
@@ -153,8 +162,9 @@ BallBoundary::BallBoundary(int max_vars)
     : llt_(max_vars),
       inverse_factor_(MatX::Zero(max_vars, max_vars)),
       basis_(MatX::Zero(max_vars, max_vars)),
-      yb_(MatX::Zero(max_vars, kMaxStack)),
-      force_(VecX::Zero(max_vars)) {}
+      force_(VecX::Zero(max_vars)) {
+  for (Matrix3X& rows : rows_) rows = Matrix3X::Zero(3, max_vars);
+}
 
 bool BallBoundary::start(int n) noexcept {
   held_ = 0;
@@ -167,8 +177,14 @@ bool BallBoundary::start(int n) noexcept {
 bool BallBoundary::factorize(const MatX& H, int n) noexcept {
   if (!start(n)) return false;
   llt_.compute(H.topLeftCorner(n, n));
-  from_inverse_ = false;
-  factorized_ = llt_.info() == Eigen::Success;
+  if (llt_.info() != Eigen::Success) return false;
+  // U = L⁻ᵀ, so that whitening is one product whichever factor the problem started with.
+  auto U = inverse_factor_.topLeftCorner(n, n);
+  U.setIdentity();
+  llt_.matrixL().solveInPlace(U);  // L⁻¹
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < j; ++i) std::swap(U(i, j), U(j, i));
+  factorized_ = U.allFinite();
   return factorized_;
 }
 
@@ -176,100 +192,137 @@ bool BallBoundary::use_inverse_factor(const MatX& U, int n) noexcept {
   if (!start(n) || U.rows() < n || U.cols() < n) return false;
   for (int i = 0; i < n; ++i)
     if (!(U(i, i) > 0.0 && std::isfinite(U(i, i)))) return false;
-  inverse_factor_.topLeftCorner(n, n) = U.topLeftCorner(n, n);
-  from_inverse_ = true;
+  for (int i = 0; i < n; ++i) std::copy_n(&U(0, i), i + 1, &inverse_factor_(0, i));  // its upper triangle
   factorized_ = true;
   return true;
 }
 
-template <class Column>
-void BallBoundary::whiten(Column&& y) const noexcept {
-  if (!from_inverse_) {
-    llt_.matrixL().solveInPlace(y);
-    return;
-  }
+void BallBoundary::whiten(double* y) const noexcept {
   // L⁻¹ = Uᵀ, lower triangular: entry i takes entries 0…i, so from the last one down in place.
-  for (int i = n_ - 1; i >= 0; --i) {
-    const double* u = &inverse_factor_(0, i);
-    double s = 0.0;
-    for (int k = 0; k <= i; ++k) s += u[k] * y[k];
-    y[i] = s;
-  }
+  for (int i = n_ - 1; i >= 0; --i) y[i] = dot(&inverse_factor_(0, i), y, i + 1);
 }
 
-template <class Column>
-void BallBoundary::off_held(Column&& y) const noexcept {
+void BallBoundary::off_held(double* y) const noexcept {
   // Gram–Schmidt twice: the second pass removes what round-off left of the first.
   for (int pass = 0; pass < 2; ++pass)
-    for (int j = 0; j < held_; ++j) y -= basis_.col(j).head(n_).dot(y) * basis_.col(j).head(n_);
+    for (int j = 0; j < held_; ++j) {
+      const double* q = &basis_(0, j);
+      const double along = dot(q, y, n_);
+      for (int i = 0; i < n_; ++i) y[i] -= along * q[i];
+    }
 }
 
 void BallBoundary::add_held() noexcept {
   if (!factorized_) return;
-  auto y = basis_.col(held_).head(n_);
+  double* y = &basis_(0, held_);
   whiten(y);
-  const double length = y.norm();
+  const double length = std::sqrt(dot(y, y, n_));
   off_held(y);
-  const double rest = y.norm();
+  const double rest = std::sqrt(dot(y, y, n_));
   if (!(rest > kDependence * length)) return;
-  y /= rest;
+  for (int i = 0; i < n_; ++i) y[i] /= rest;
   ++held_;
 }
 
 void BallBoundary::hold_variable(int j) noexcept {
   if (held_ >= n_ || j < 0 || j >= n_) return;
-  basis_.col(held_).head(n_).setZero();
+  std::fill_n(&basis_(0, held_), n_, 0.0);
   basis_(j, held_) = 1.0;
   add_held();
 }
 
+void BallBoundary::load_ball(const BallTerm& ball, int slot) noexcept {
+  // The three rows at once, column by column: Yᵀ = B L⁻ᵀ = B U, and each column of Yᵀ a
+  // 3-vector (the same sums, in the same order, as whitening each row alone).
+  const Matrix3X& B = *ball.B;
+  Matrix3X& Y = rows_[static_cast<std::size_t>(slot)];
+  Vec3 squares = Vec3::Zero();
+  for (int i = n_ - 1; i >= 0; --i) {
+    const double* u = &inverse_factor_(0, i);
+    Vec3 column = Vec3::Zero();
+    for (int k = 0; k <= i; ++k) column += u[k] * B.col(k);
+    Y.col(i) = column;
+    squares += column.cwiseAbs2();
+  }
+  for (int c = 0; c < ball.k; ++c) scale_[3 * slot + c] = squares[c];
+  for (int pass = 0; pass < 2; ++pass)  // off the held rows, Gram–Schmidt twice as off_held
+    for (int j = 0; j < held_; ++j) {
+      const double* q = &basis_(0, j);
+      Vec3 along = Vec3::Zero();
+      for (int i = 0; i < n_; ++i) along += q[i] * Y.col(i);
+      for (int i = 0; i < n_; ++i) Y.col(i) -= q[i] * along;
+    }
+}
+
+Mat3 BallBoundary::gram(int a, int b) const noexcept {
+  const Matrix3X& Ya = rows_[static_cast<std::size_t>(a)];
+  const Matrix3X& Yb = rows_[static_cast<std::size_t>(b)];
+  Mat3 G = Mat3::Zero();
+  for (int i = 0; i < n_; ++i) G.noalias() += Ya.col(i) * Yb.col(i).transpose();
+  return G;
+}
+
+Vec3 BallBoundary::released_force(int slot) noexcept {
+  // B P f = Yᵀ (L⁻¹f projected off the held rows), f the released rows' force.
+  if (!(dot(force_.data(), force_.data(), n_) > 0.0)) return Vec3::Zero();
+  if (slot == 0) {
+    whiten(force_.data());
+    off_held(force_.data());
+  }
+  const Matrix3X& Y = rows_[static_cast<std::size_t>(slot)];
+  Vec3 push = Vec3::Zero();
+  for (int i = 0; i < n_; ++i) push += force_[i] * Y.col(i);
+  return push;
+}
+
 int BallBoundary::load_map(std::span<const BallTerm> balls, StackMat& M, StackVec& v0) noexcept {
   // M = BPBᵀ = YᵀY with Y = L⁻¹Bᵀ projected off the held rows (P's square root), the balls'
-  // B stacked; v0 = v + M w, the value without the balls.
-  int K = 0;
-  for (const BallTerm& t : balls) {
-    if (!(t.r > 0.0) || t.k < 1 || t.k > 3 || t.B == nullptr || K + t.k > kMaxStack) return -1;
-    for (int i = 0; i < t.k; ++i, ++K) {
-      auto y = yb_.col(K).head(n_);
-      for (int j = 0; j < n_; ++j) y[j] = (*t.B)(i, j);
-      whiten(y);
-      scale_[K] = y.squaredNorm();
-      off_held(y);
-    }
+  // B stacked; v0 = v + M w + B P f, the value without the balls.
+  const int m = static_cast<int>(balls.size());
+  int first[kMaxBalls + 1] = {0};
+  for (int b = 0; b < m; ++b) {
+    if (!valid(balls[b])) return -1;
+    first[b + 1] = first[b] + balls[b].k;
   }
-  M.setZero(K, K);
-  StackVec v(K), w(K);
-  for (int i = 0, row = 0; i < static_cast<int>(balls.size()); ++i)
-    for (int j = 0; j < balls[i].k; ++j, ++row) v[row] = balls[i].v[j], w[row] = balls[i].w[j];
-  for (int i = 0; i < K; ++i)
-    for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = yb_.col(i).head(n_).dot(yb_.col(j).head(n_));
-  v0 = v + M * w;
-  // The released rows' force: v0 += B P f = Yᵀ (L⁻¹f projected off the held rows).
-  auto f = force_.head(n_);
-  if (f.squaredNorm() > 0.0) {
-    whiten(f);
-    off_held(f);
-    for (int i = 0; i < K; ++i) v0[i] += yb_.col(i).head(n_).dot(f);
-    f.setZero();
+  const int K = first[m];
+  for (int b = 0; b < m; ++b) load_ball(balls[b], b);
+  M.resize(K, K);
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b)
+      M.block(first[a], first[b], balls[a].k, balls[b].k) = gram(a, b).topLeftCorner(balls[a].k, balls[b].k);
+  StackVec w(K);
+  v0.resize(K);
+  for (int b = 0; b < m; ++b) {
+    const Vec3 push = released_force(b);
+    for (int c = 0; c < balls[b].k; ++c) v0[first[b] + c] = balls[b].v[c] + push[c], w[first[b] + c] = balls[b].w[c];
   }
+  force_.setZero();
+  v0 += M * w;
   return K;
 }
 
 bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const Vec3& w, double r,
                                   Vec3& v_star) noexcept {
   const BallTerm ball{.B = &B, .k = k, .v = v, .w = w, .r = r};
-  StackMat M;
-  StackVec v0;
-  if (!factorized_ || load_map(std::span(&ball, 1), M, v0) < 0) return false;
-  if (!(v0.norm() > r)) return false;
+  if (!factorized_ || !valid(ball)) return false;
+  // M = BPBᵀ and v0 = v + M w + B P f as load_map has them, in 3×3 storage (zero beyond k).
+  load_ball(ball, 0);
   Mat3 M3 = Mat3::Zero();
+  M3.topLeftCorner(k, k) = gram(0, 0).topLeftCorner(k, k);
   Vec3 z3 = Vec3::Zero();
-  M3.topLeftCorner(k, k) = M;
-  z3.head(k) = v0;
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(M3);
-  if (eig.info() != Eigen::Success) return false;
-  Vec3 mu = eig.eigenvalues().cwiseMax(0.0);
-  const Vec3 z = eig.eigenvectors().transpose() * z3;
+  const Vec3 push = released_force(0);
+  force_.setZero();
+  for (int i = 0; i < k; ++i) {
+    double Mw = 0.0;
+    for (int j = 0; j < k; ++j) Mw += M3(i, j) * w[j];
+    z3[i] = v[i] + Mw + push[i];
+  }
+  if (!(z3.norm() > r)) return false;
+  Vec3 mu;
+  Mat3 V;
+  if (!symmetric_eigen3(M3, mu, V)) return false;
+  mu = mu.cwiseMax(0.0);
+  const Vec3 z = V.transpose() * z3;
   const double scale = scale_.head(k).sum();  // the largest eigenvalue M could have, none held
   double unreachable = 0.0;                   // ‖v‖² no σ can remove
   for (int i = 0; i < 3; ++i) {
@@ -297,7 +350,7 @@ bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const
     if (!(step > std::numeric_limits<double>::epsilon() * sigma)) break;
   }
   for (int i = 0; i < 3; ++i) t[i] = 1.0 / (1.0 + sigma * mu[i]);
-  v_star = eig.eigenvectors() * z.cwiseProduct(t);
+  v_star = V * z.cwiseProduct(t);
   sigma_[0] = sigma;
   return v_star.allFinite() && std::isfinite(sigma);
 }

@@ -238,12 +238,10 @@ void CycleBlocks::plan_scalar(const CycleConfig& config, int b, double slack, Pl
 
 Vec3 CycleBlocks::value(int b, const VecX& x) const noexcept {
   const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
-  Vec3 v = Vec3::Zero();
-  for (int r = 0; r < blk.dim; ++r) {
-    double s = blk.a[r];
-    for (int j = 0; j < dof_; ++j) s += blk.B(r, j) * x[j];
-    v[r] = s;
-  }
+  // Column by column, three rows at once: each row's sum in the order a_r + Σ_j B_rj x_j.
+  Vec3 v = blk.a;
+  for (int j = 0; j < dof_; ++j) v += x[j] * blk.B.col(j);
+  for (int r = blk.dim; r < 3; ++r) v[r] = 0.0;
   return v;
 }
 

@@ -16,6 +16,7 @@
 /// Real-time: storage sized at construction; nothing allocates or throws after it.
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <span>
 
 #include "vfix/core/types.hpp"
@@ -108,24 +109,31 @@ class BallBoundary {
   /// Forgets the last problem; false when n is out of the storage's range.
   bool start(int n) noexcept;
   void add_held() noexcept;
-  /// y ← L⁻¹y (the H⁻¹ metric's coordinates), from whichever factor the problem started with.
-  template <class Column>
-  void whiten(Column&& y) const noexcept;
+  /// A ball this class can take: radius > 0, dimension 1…3, a map given.
+  static bool valid(const BallTerm& t) noexcept { return t.r > 0.0 && t.k >= 1 && t.k <= 3 && t.B != nullptr; }
+  /// rows_[slot] = Yᵀ of the ball: its B whitened (B L⁻ᵀ) and projected off the held rows;
+  /// scale_ of its rows.
+  void load_ball(const BallTerm& ball, int slot) noexcept;
+  /// Y_aᵀY_b over the loaded balls a and b (3×3; rows and columns beyond their k unused).
+  Mat3 gram(int a, int b) const noexcept;
+  /// B P f of the loaded ball in slot, f the released rows' force (whitened and projected in
+  /// place when slot 0 asks; callers clear it after the last ball).
+  Vec3 released_force(int slot) noexcept;
+  /// y ← L⁻¹y = Uᵀy (the H⁻¹ metric's coordinates).
+  void whiten(double* y) const noexcept;
   /// y minus its part in the span of the held basis.
-  template <class Column>
-  void off_held(Column&& y) const noexcept;
+  void off_held(double* y) const noexcept;
 
   Eigen::LLT<MatX> llt_;
-  MatX inverse_factor_;  // U = L⁻ᵀ, leading n×n, when given (use_inverse_factor)
-  bool from_inverse_ = false;
-  MatX basis_;  // orthonormal basis of L⁻¹Cᵀ, leading n×held_
-  MatX yb_;     // L⁻¹Bᵀ projected off the held basis, n × kMaxStack
-  VecX force_;  // Σ μc of the released rows
+  MatX inverse_factor_;                   // U = L⁻ᵀ, leading n×n (upper triangle): given or from llt_
+  MatX basis_;                            // orthonormal basis of L⁻¹Cᵀ, leading n×held_
+  std::array<Matrix3X, kMaxBalls> rows_;  // per ball: Yᵀ = B L⁻ᵀ projected off the held basis, 3×n
+  VecX force_;                            // Σ μc of the released rows
   int n_ = 0;
   int held_ = 0;
   bool factorized_ = false;
   double sigma_[kMaxBalls] = {0.0, 0.0, 0.0};
-  Eigen::Matrix<double, kMaxStack, 1> scale_;  // per stacked row: ‖L⁻¹bᵢ‖² before projection
+  Eigen::Matrix<double, kMaxStack, 1> scale_;  // row c of slot s at 3s + c: ‖L⁻¹bᵢ‖² before projection
 };
 
 }  // namespace vfix
