@@ -241,6 +241,7 @@ class ActiveSetQp {
 }  // namespace vfix
 
 // Implementation (header-only), by concept.
+#include "vfix/solvers/impl/fixed_size.hpp"
 #include "vfix/solvers/impl/active_set_setup.hpp"
 #include "vfix/solvers/impl/active_set_working_set.hpp"
 #include "vfix/solvers/impl/active_set_iterate.hpp"

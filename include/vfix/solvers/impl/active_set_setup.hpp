@@ -77,43 +77,80 @@ inline bool ActiveSetQp::validate(const QpProblem& pb) noexcept {
   return true;  // A and b are checked by the first pass over the rows (iterate()).
 }
 
-inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale, Definiteness definiteness) noexcept {
-  // H + ρI = LLᵀ from the lower triangle (L kept in J_ as scratch), column by column with
-  // contiguous axpys; then J0 = L⁻ᵀ by solving Lᵀ J0 = I, one column at a time.
-  const int n = pb.n;
-  const bool tested = definiteness == Definiteness::settings;
-  const double tiny = (tested ? settings_.definiteness_tolerance : kRoundoffPivot) * scale;
+namespace detail {
+
+/// H + ρI = LLᵀ from H's lower triangle into L's, column by column with contiguous axpys
+/// (column-major, leading dimensions ldh and ldl). n = N when N > 0.
+/// @return false at a pivot not above tiny
+template <int N>
+bool factor_lower(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl, int n, double rho,
+                  double tiny) noexcept {
+  if constexpr (N > 0) n = N;
+#pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
-    double* lj = &J_(0, j);
-    const double* hj = &pb.H(0, j);
+    double* lj = L + j * ldl;
+    const double* hj = H + j * ldh;
+#pragma GCC unroll 8
     for (int i = j; i < n; ++i) lj[i] = hj[i];
     lj[j] += rho;
+#pragma GCC unroll 8
     for (int k = 0; k < j; ++k) {
-      const double* lk = &J_(0, k);
+      const double* lk = L + k * ldl;
       const double f = lk[j];
+#pragma GCC unroll 8
       for (int i = j; i < n; ++i) lj[i] -= f * lk[i];
     }
     if (!(lj[j] > tiny)) return false;
     const double d = std::sqrt(lj[j]);
     lj[j] = d;
     const double inv = 1.0 / d;
+#pragma GCC unroll 8
     for (int i = j + 1; i < n; ++i) lj[i] *= inv;
   }
-  auto J0 = J0_.topLeftCorner(n, n);
-  J0.setZero();
-  double* inv_diag = w_.data();  // scratch, n ≤ max_vars + 1 entries
-  for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / J_(i, i);
+  return true;
+}
+
+/// U = L⁻ᵀ (upper triangular, zero below) by solving LᵀU = I one column at a time; inv_diag
+/// is scratch for n entries. n = N when N > 0.
+template <int N>
+void invert_transposed(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
+                       int n) noexcept {
+  if constexpr (N > 0) n = N;
+#pragma GCC unroll 8
+  for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / L[i * ldl + i];
+#pragma GCC unroll 8
   for (int col = 0; col < n; ++col) {
-    double* y = &J0_(0, col);  // y = column col of L⁻ᵀ: y_i = 0 for i > col
+    double* y = U + col * ldu;  // y_i = 0 for i > col
+#pragma GCC unroll 8
+    for (int i = col + 1; i < n; ++i) y[i] = 0.0;
+#pragma GCC unroll 8
     for (int i = col; i >= 0; --i) {
-      const double* li = &J_(0, i);
+      const double* li = L + i * ldl;
       double v = (i == col) ? 1.0 : 0.0;
+#pragma GCC unroll 8
       for (int k = i + 1; k <= col; ++k) v -= li[k] * y[k];
       y[i] = v * inv_diag[i];
     }
   }
+}
+
+}  // namespace detail
+
+inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale, Definiteness definiteness) noexcept {
+  // H + ρI = LLᵀ from the lower triangle (L kept in J_ as scratch); then J0 = L⁻ᵀ.
+  const int n = pb.n;
+  const bool tested = definiteness == Definiteness::settings;
+  const double tiny = (tested ? settings_.definiteness_tolerance : kRoundoffPivot) * scale;
+  double* L = J_.data();
+  const Eigen::Index ldl = J_.outerStride();
+  const bool definite = detail::with_fixed_size(
+      n, [&](auto N) { return detail::factor_lower<N()>(pb.H.data(), pb.H.outerStride(), L, ldl, n, rho, tiny); });
+  if (!definite) return false;
+  detail::with_fixed_size(n, [&](auto N) {
+    detail::invert_transposed<N()>(L, ldl, J0_.data(), J0_.outerStride(), w_.data(), n);  // w_: n ≤ max_vars + 1
+  });
   // Pivots can stay far above λ_min(H); trace(H⁻¹) = ‖L⁻¹‖_F² ∈ [1/λ_min, n/λ_min] does not.
-  if (tested && !(J0.squaredNorm() * settings_.definiteness_tolerance * scale < 1.0)) return false;
+  if (tested && !(J0_.topLeftCorner(n, n).squaredNorm() * settings_.definiteness_tolerance * scale < 1.0)) return false;
   rho_ = rho;
   return true;
 }

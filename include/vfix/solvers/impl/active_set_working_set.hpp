@@ -77,14 +77,8 @@ inline void ActiveSetQp::compute_d() noexcept {
   if (unit_var_ >= 0)  // a bound: c = ±e_k, so Jᵀc is a row of J
     d_.head(n) = unit_sign_ * J_.row(unit_var_).head(n).transpose();
   else {  // d_j = J.col(j)·c: contiguous dot products (Eigen's gemv costs more at n ≈ 7)
-    const double* c = c_.data();
-    const Eigen::Index ld = J_.outerStride();
-    for (int j = 0; j < n; ++j) {
-      const double* jj = J_.data() + j * ld;
-      double v = 0.0;
-      for (int k = 0; k < n; ++k) v += jj[k] * c[k];
-      d_[j] = v;
-    }
+    detail::with_fixed_size(
+        n, [&](auto N) { detail::transposed_product<N()>(J_.data(), J_.outerStride(), c_.data(), d_.data(), n); });
   }
 }
 
@@ -103,19 +97,16 @@ inline void ActiveSetQp::compute_step() noexcept {
 
 inline void ActiveSetQp::add_to_factorization() noexcept {
   const int n = n_, q = q_;
-  for (int j = n - 1; j > q; --j) {
-    const double a = d_[j - 1], b = d_[j];
-    if (b == 0.0) continue;
-    const double h = detail::rotation_norm(a, b);
-    const double cs = a / h, sn = b / h;
-    d_[j - 1] = h;
-    d_[j] = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const double t1 = J_(k, j - 1), t2 = J_(k, j);
-      J_(k, j - 1) = cs * t1 + sn * t2;
-      J_(k, j) = -sn * t1 + cs * t2;
+  detail::with_fixed_size(n, [&](auto N) {
+    for (int j = n - 1; j > q; --j) {
+      const double a = d_[j - 1], b = d_[j];
+      if (b == 0.0) continue;
+      const double h = detail::rotation_norm(a, b);
+      d_[j - 1] = h;
+      d_[j] = 0.0;
+      detail::rotate_columns<N()>(&J_(0, j - 1), &J_(0, j), n, a / h, b / h);
     }
-  }
+  });
   R_.col(q).head(q + 1) = d_.head(q + 1);
   q_ = q + 1;
 }
@@ -143,11 +134,7 @@ inline void ActiveSetQp::drop(int l) noexcept {
       R_(j, k) = cs * t1 + sn * t2;
       R_(j + 1, k) = -sn * t1 + cs * t2;
     }
-    for (int k = 0; k < n; ++k) {
-      const double t1 = J_(k, j), t2 = J_(k, j + 1);
-      J_(k, j) = cs * t1 + sn * t2;
-      J_(k, j + 1) = -sn * t1 + cs * t2;
-    }
+    detail::with_fixed_size(n, [&](auto N) { detail::rotate_columns<N()>(&J_(0, j), &J_(0, j + 1), n, cs, sn); });
   }
 }
 
