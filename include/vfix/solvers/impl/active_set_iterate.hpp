@@ -249,7 +249,8 @@ inline const QpResult& ActiveSetQp::finish(const QpProblem& pb, Outcome outcome)
   }
   if (res.x.size() != n) res.x.resize(n);  // the only possible allocation (n changed)
   res.x = x_.head(n);
-  z_.head(n).noalias() = pb.H.topLeftCorner(n, n) * x_.head(n);
+  detail::with_fixed_size(
+      n, [&](auto N) { detail::product<N()>(pb.H.data(), pb.H.outerStride(), x_.data(), z_.data(), n, n); });
   res.objective = 0.5 * x_.head(n).dot(z_.head(n)) + pb.g.head(n).dot(x_.head(n));
   for (int k = 0; k < q_; ++k) {
     const ActiveConstraint& a = act_[static_cast<std::size_t>(k)];

@@ -182,7 +182,8 @@ inline void ActiveSetQp::start_unconstrained() noexcept {
   J_.topLeftCorner(n, n) = J0_.topLeftCorner(n, n);
   // x0 = −H⁻¹g = −J Jᵀ g
   d_.head(n).noalias() = J_.topLeftCorner(n, n).transpose() * gbuf_.head(n);
-  x0_.head(n).noalias() = J_.topLeftCorner(n, n) * d_.head(n);
+  detail::with_fixed_size(
+      n, [&](auto N) { detail::product<N()>(J_.data(), J_.outerStride(), d_.data(), x0_.data(), n, n); });
   x0_.head(n) = -x0_.head(n);
   x_.head(n) = x0_.head(n);
 }

@@ -86,27 +86,34 @@ inline void ActiveSetQp::compute_step() noexcept {
   const int n = n_, q = q_;
   compute_d();
   if (q < n)
-    z_.head(n).noalias() = J_.block(0, q, n, n - q) * d_.segment(q, n - q);
+    detail::with_fixed_size(
+        n, [&](auto N) { detail::product<N()>(&J_(0, q), J_.outerStride(), &d_[q], z_.data(), n, n - q); });
   else
     z_.head(n).setZero();
   if (q > 0) {
     r_.head(q) = d_.head(q);
-    R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
+    if (q <= detail::kSolvePanel)
+      detail::upper_solve(R_.data(), R_.outerStride(), r_.data(), q);
+    else
+      R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
   }
 }
 
 inline void ActiveSetQp::add_to_factorization() noexcept {
   const int n = n_, q = q_;
-  detail::with_fixed_size(n, [&](auto N) {
-    for (int j = n - 1; j > q; --j) {
-      const double a = d_[j - 1], b = d_[j];
-      if (b == 0.0) continue;
-      const double h = detail::rotation_norm(a, b);
-      d_[j - 1] = h;
-      d_[j] = 0.0;
-      detail::rotate_columns<N()>(&J_(0, j - 1), &J_(0, j), n, a / h, b / h);
+  for (int j = n - 1; j > q; --j) {
+    const double a = d_[j - 1], b = d_[j];
+    if (b == 0.0) continue;
+    const double h = detail::rotation_norm(a, b);
+    const double cs = a / h, sn = b / h;
+    d_[j - 1] = h;
+    d_[j] = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double t1 = J_(k, j - 1), t2 = J_(k, j);
+      J_(k, j - 1) = cs * t1 + sn * t2;
+      J_(k, j) = -sn * t1 + cs * t2;
     }
-  });
+  }
   R_.col(q).head(q + 1) = d_.head(q + 1);
   q_ = q + 1;
 }
@@ -134,7 +141,11 @@ inline void ActiveSetQp::drop(int l) noexcept {
       R_(j, k) = cs * t1 + sn * t2;
       R_(j + 1, k) = -sn * t1 + cs * t2;
     }
-    detail::with_fixed_size(n, [&](auto N) { detail::rotate_columns<N()>(&J_(0, j), &J_(0, j + 1), n, cs, sn); });
+    for (int k = 0; k < n; ++k) {
+      const double t1 = J_(k, j), t2 = J_(k, j + 1);
+      J_(k, j) = cs * t1 + sn * t2;
+      J_(k, j + 1) = -sn * t1 + cs * t2;
+    }
   }
 }
 

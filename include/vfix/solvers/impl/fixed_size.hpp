@@ -1,6 +1,7 @@
 #pragma once
 // ActiveSetQp's small kernels at sizes known at compile time: the dispatch from a run-time n.
 // Part of vfix/solvers/active_set_qp.hpp (header-only): include that.
+#include <Eigen/Core>
 #include <type_traits>
 
 namespace vfix::detail {
@@ -32,19 +33,6 @@ decltype(auto) with_fixed_size(int n, F&& f) noexcept {
   }
 }
 
-/// (a, b) ← (c·a + s·b, −s·a + c·b) entry by entry: a Givens rotation of two columns of n
-/// entries. n = N when N > 0.
-template <int N>
-void rotate_columns(double* a, double* b, int n, double c, double s) noexcept {
-  if constexpr (N > 0) n = N;
-#pragma GCC unroll 8
-  for (int k = 0; k < n; ++k) {
-    const double t1 = a[k], t2 = b[k];
-    a[k] = c * t1 + s * t2;
-    b[k] = -s * t1 + c * t2;
-  }
-}
-
 /// y_j = Σ_k A_kj x_k (y = Aᵀx, A n×n column-major with leading dimension lda): contiguous
 /// dot products, each summed in index order. n = N when N > 0.
 template <int N>
@@ -57,6 +45,42 @@ void transposed_product(const double* A, long lda, const double* x, double* y, i
 #pragma GCC unroll 8
     for (int k = 0; k < n; ++k) v += aj[k] * x[k];
     y[j] = v;
+  }
+}
+
+/// y = A x, A rows×cols column-major (leading dimension lda): each y_i summed over the columns
+/// in order from zero, as Eigen's column-major product sums it below 128 columns (the same
+/// bits). rows = N when N > 0; N = 0 is Eigen's product itself.
+template <int N>
+void product(const double* A, long lda, const double* x, double* y, int rows, int cols) noexcept {
+  if constexpr (N == 0) {
+    const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> a(A, rows, cols, Eigen::OuterStride<>(lda));
+    Eigen::Map<Eigen::VectorXd>(y, rows).noalias() = a * Eigen::Map<const Eigen::VectorXd>(x, cols);
+  } else {
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) y[i] = 0.0;
+    for (int j = 0; j < cols; ++j) {
+      const double* aj = A + j * lda;
+      const double xj = x[j];
+#pragma GCC unroll 8
+      for (int i = 0; i < N; ++i) y[i] += aj[i] * xj;
+    }
+  }
+}
+
+/// Panel width of Eigen's triangular solves: up to it, upper_solve runs Eigen's order.
+constexpr int kSolvePanel = 8;
+
+/// x ← R⁻¹x for the upper triangular R (size×size, column-major, leading dimension ldr, size
+/// ≤ kSolvePanel): column by column from the last, zero entries skipped, as Eigen's solve
+/// does within one panel (the same bits).
+inline void upper_solve(const double* R, long ldr, double* x, int size) noexcept {
+  for (int i = size - 1; i >= 0; --i) {
+    if (x[i] == 0.0) continue;
+    const double* ri = R + i * ldr;
+    x[i] /= ri[i];
+    const double xi = x[i];
+    for (int s = 0; s < i; ++s) x[s] -= xi * ri[s];
   }
 }
 
