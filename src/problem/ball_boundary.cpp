@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "vfix/solvers/impl/fixed_size.hpp"
 #include "vfix/solvers/small_lu.hpp"
 #include "vfix/solvers/symmetric_eigen3.hpp"
 
@@ -159,7 +160,8 @@ bool secular_newton(JointBalls& joint, Multipliers& sigma) noexcept {
 }  // namespace
 
 BallBoundary::BallBoundary(int max_vars)
-    : llt_(max_vars),
+    : lower_(MatX::Zero(max_vars, max_vars)),
+      inverse_diagonal_(VecX::Zero(max_vars)),
       inverse_factor_(MatX::Zero(max_vars, max_vars)),
       basis_(MatX::Zero(max_vars, max_vars)),
       force_(VecX::Zero(max_vars)) {
@@ -175,16 +177,18 @@ bool BallBoundary::start(int n) noexcept {
 }
 
 bool BallBoundary::factorize(const MatX& H, int n) noexcept {
-  if (!start(n)) return false;
-  llt_.compute(H.topLeftCorner(n, n));
-  if (llt_.info() != Eigen::Success) return false;
-  // U = L⁻ᵀ, so that whitening is one product whichever factor the problem started with.
-  auto U = inverse_factor_.topLeftCorner(n, n);
-  U.setIdentity();
-  llt_.matrixL().solveInPlace(U);  // L⁻¹
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < j; ++i) std::swap(U(i, j), U(j, i));
-  factorized_ = U.allFinite();
+  if (!start(n) || H.rows() < n || H.cols() < n) return false;
+  // H = LLᵀ and U = L⁻ᵀ by the QP's own kernels: one whitening path, and the same factor
+  // as the QP's for the same H.
+  const bool definite = detail::with_fixed_size(n, [&](auto N) {
+    return detail::factor_lower<N()>(H.data(), H.outerStride(), lower_.data(), lower_.outerStride(), n, 0.0, 0.0);
+  });
+  if (!definite) return false;
+  detail::with_fixed_size(n, [&](auto N) {
+    detail::invert_transposed<N()>(lower_.data(), lower_.outerStride(), inverse_factor_.data(),
+                                   inverse_factor_.outerStride(), inverse_diagonal_.data(), n);
+  });
+  factorized_ = inverse_factor_.topLeftCorner(n, n).allFinite();
   return factorized_;
 }
 

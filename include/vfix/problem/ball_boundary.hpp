@@ -15,7 +15,6 @@
 ///
 /// Real-time: storage sized at construction; nothing allocates or throws after it.
 
-#include <Eigen/Cholesky>
 #include <array>
 #include <span>
 
@@ -124,8 +123,9 @@ class BallBoundary {
   /// y minus its part in the span of the held basis.
   void off_held(double* y) const noexcept;
 
-  Eigen::LLT<MatX> llt_;
-  MatX inverse_factor_;                   // U = L⁻ᵀ, leading n×n (upper triangle): given or from llt_
+  MatX lower_;                            // L of H = LLᵀ when factorize() makes its own (lower triangle)
+  VecX inverse_diagonal_;                 // scratch of factorize(): 1/L_ii
+  MatX inverse_factor_;                   // U = L⁻ᵀ, leading n×n (upper triangle): given or from lower_
   MatX basis_;                            // orthonormal basis of L⁻¹Cᵀ, leading n×held_
   std::array<Matrix3X, kMaxBalls> rows_;  // per ball: Yᵀ = B L⁻ᵀ projected off the held basis, 3×n
   VecX force_;                            // Σ μc of the released rows

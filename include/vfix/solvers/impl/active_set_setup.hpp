@@ -77,65 +77,6 @@ inline bool ActiveSetQp::validate(const QpProblem& pb) noexcept {
   return true;  // A and b are checked by the first pass over the rows (iterate()).
 }
 
-namespace detail {
-
-/// H + ρI = LLᵀ from H's lower triangle into L's, column by column with contiguous axpys
-/// (column-major, leading dimensions ldh and ldl). n = N when N > 0.
-/// @return false at a pivot not above tiny
-template <int N>
-bool factor_lower(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl, int n, double rho,
-                  double tiny) noexcept {
-  if constexpr (N > 0) n = N;
-#pragma GCC unroll 8
-  for (int j = 0; j < n; ++j) {
-    double* lj = L + j * ldl;
-    const double* hj = H + j * ldh;
-#pragma GCC unroll 8
-    for (int i = j; i < n; ++i) lj[i] = hj[i];
-    lj[j] += rho;
-#pragma GCC unroll 8
-    for (int k = 0; k < j; ++k) {
-      const double* lk = L + k * ldl;
-      const double f = lk[j];
-#pragma GCC unroll 8
-      for (int i = j; i < n; ++i) lj[i] -= f * lk[i];
-    }
-    if (!(lj[j] > tiny)) return false;
-    const double d = std::sqrt(lj[j]);
-    lj[j] = d;
-    const double inv = 1.0 / d;
-#pragma GCC unroll 8
-    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
-  }
-  return true;
-}
-
-/// U = L⁻ᵀ (upper triangular, zero below) by solving LᵀU = I one column at a time; inv_diag
-/// is scratch for n entries. n = N when N > 0.
-template <int N>
-void invert_transposed(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
-                       int n) noexcept {
-  if constexpr (N > 0) n = N;
-#pragma GCC unroll 8
-  for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / L[i * ldl + i];
-#pragma GCC unroll 8
-  for (int col = 0; col < n; ++col) {
-    double* y = U + col * ldu;  // y_i = 0 for i > col
-#pragma GCC unroll 8
-    for (int i = col + 1; i < n; ++i) y[i] = 0.0;
-#pragma GCC unroll 8
-    for (int i = col; i >= 0; --i) {
-      const double* li = L + i * ldl;
-      double v = (i == col) ? 1.0 : 0.0;
-#pragma GCC unroll 8
-      for (int k = i + 1; k <= col; ++k) v -= li[k] * y[k];
-      y[i] = v * inv_diag[i];
-    }
-  }
-}
-
-}  // namespace detail
-
 inline bool ActiveSetQp::cholesky(const QpProblem& pb, double rho, double scale, Definiteness definiteness) noexcept {
   // H + ρI = LLᵀ from the lower triangle (L kept in J_ as scratch); then J0 = L⁻ᵀ.
   const int n = pb.n;
