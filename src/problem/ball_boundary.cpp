@@ -283,6 +283,7 @@ int BallBoundary::load_map(std::span<const BallTerm> balls, StackMat& M, StackVe
   // M = BPBᵀ = YᵀY with Y = L⁻¹Bᵀ projected off the held rows (P's square root), the balls'
   // B stacked; v0 = v + M w + B P f, the value without the balls.
   const int m = static_cast<int>(balls.size());
+  if (m > kMaxBalls) return -1;
   int first[kMaxBalls + 1] = {0};
   for (int b = 0; b < m; ++b) {
     if (!valid(balls[b])) return -1;

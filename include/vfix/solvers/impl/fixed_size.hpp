@@ -93,7 +93,7 @@ void invert_transposed(const double* L, Eigen::Index ldl, double* U, Eigen::Inde
 /// y_j = Σ_k A_kj x_k (y = Aᵀx, A n×n column-major with leading dimension lda): contiguous
 /// dot products, each summed in index order. n = N when N > 0.
 template <int N>
-void transposed_product(const double* A, long lda, const double* x, double* y, int n) noexcept {
+void transposed_product(const double* A, Eigen::Index lda, const double* x, double* y, int n) noexcept {
   if constexpr (N > 0) n = N;
 #pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
@@ -109,7 +109,7 @@ void transposed_product(const double* A, long lda, const double* x, double* y, i
 /// in order from zero, as Eigen's column-major product sums it below 128 columns (the same
 /// bits). rows = N when N > 0; N = 0 is Eigen's product itself.
 template <int N>
-void product(const double* A, long lda, const double* x, double* y, int rows, int cols) noexcept {
+void product(const double* A, Eigen::Index lda, const double* x, double* y, int rows, int cols) noexcept {
   if constexpr (N == 0) {
     const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> a(A, rows, cols, Eigen::OuterStride<>(lda));
     Eigen::Map<Eigen::VectorXd>(y, rows).noalias() = a * Eigen::Map<const Eigen::VectorXd>(x, cols);
@@ -131,7 +131,7 @@ constexpr int kSolvePanel = 8;
 /// x ← R⁻¹x for the upper triangular R (size×size, column-major, leading dimension ldr, size
 /// ≤ kSolvePanel): column by column from the last, zero entries skipped, as Eigen's solve
 /// does within one panel (the same bits).
-inline void upper_solve(const double* R, long ldr, double* x, int size) noexcept {
+inline void upper_solve(const double* R, Eigen::Index ldr, double* x, int size) noexcept {
   for (int i = size - 1; i >= 0; --i) {
     if (x[i] == 0.0) continue;
     const double* ri = R + i * ldr;

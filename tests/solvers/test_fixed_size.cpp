@@ -1,0 +1,115 @@
+// The QP's fixed-size kernels against what they replace: at every size up to 8 the same bits
+// as the run-time-size kernel (N = 0) and as Eigen's column-major product and triangular
+// solve; the Cholesky factor and L⁻ᵀ against Eigen's LLT to round-off. Leading dimensions
+// larger than n, and right-hand sides with zero entries (the solve skips them, as Eigen's does).
+#include <catch2/catch.hpp>
+
+#include <Eigen/Cholesky>
+#include <random>
+
+#include "support/seed.hpp"
+#include "vfix/core/types.hpp"
+#include "vfix/solvers/impl/fixed_size.hpp"
+
+using namespace vfix;
+
+namespace {
+
+constexpr int kStorage = 11;  // leading dimension of every matrix here, > every size tested
+
+MatX random_matrix(std::mt19937_64& rng, int rows, int cols) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  MatX A = MatX::Zero(kStorage, kStorage);
+  for (int j = 0; j < cols; ++j)
+    for (int i = 0; i < rows; ++i) A(i, j) = N(rng) * std::pow(10.0, N(rng));
+  return A;
+}
+
+VecX random_vector(std::mt19937_64& rng, int n, bool with_zeros) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  VecX x = VecX::Zero(kStorage);
+  for (int i = 0; i < n; ++i) x[i] = with_zeros && i % 3 == 1 ? 0.0 : N(rng);
+  return x;
+}
+
+/// The same bits, entry by entry.
+bool identical(const double* a, const double* b, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])))) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("fixed-size products: Eigen's column-major product to the bit, Aᵀx as the generic kernel", "[solvers]") {
+  std::mt19937_64 rng(test::seed() + 31);
+  for (int c = 0; c < test::count(2000); ++c) {
+    const int n = 1 + c % 8, cols = 1 + (c / 8) % n;
+    const MatX A = random_matrix(rng, n, n);
+    const VecX x = random_vector(rng, n, c % 2 == 0);
+    INFO("case " << c << ", n " << n << ", columns " << cols);
+    const VecX eigen = A.topLeftCorner(n, cols) * x.head(cols);
+    VecX y = VecX::Constant(kStorage, 7.0), generic = VecX::Constant(kStorage, 7.0);
+    detail::with_fixed_size(n, [&](auto N) { detail::product<N()>(A.data(), kStorage, x.data(), y.data(), n, cols); });
+    CHECK(identical(y.data(), eigen.data(), n));
+    detail::with_fixed_size(
+        n, [&](auto N) { detail::transposed_product<N()>(A.data(), kStorage, x.data(), y.data(), n); });
+    detail::transposed_product<0>(A.data(), kStorage, x.data(), generic.data(), n);
+    CHECK(identical(y.data(), generic.data(), n));
+    CHECK((y.head(n) - A.topLeftCorner(n, n).transpose() * x.head(n)).norm() <=
+          1e-14 * (A.topLeftCorner(n, n).norm() * x.head(n).norm()));
+  }
+}
+
+TEST_CASE("upper_solve: Eigen's triangular solve to the bit up to its panel", "[solvers]") {
+  std::mt19937_64 rng(test::seed() + 32);
+  for (int c = 0; c < test::count(2000); ++c) {
+    const int q = 1 + c % detail::kSolvePanel;
+    MatX R = random_matrix(rng, q, q);
+    for (int i = 0; i < q; ++i) R(i, i) = (c % 2 ? -1.0 : 1.0) * (1.0 + std::abs(R(i, i)));
+    const VecX b = random_vector(rng, q, c % 3 == 0);
+    VecX expected = b.head(q);
+    R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(expected);
+    VecX x = b;
+    detail::upper_solve(R.data(), kStorage, x.data(), q);
+    INFO("case " << c << ", size " << q);
+    CHECK(identical(x.data(), expected.data(), q));
+  }
+}
+
+TEST_CASE("Cholesky kernels: the generic kernel's bits at every fixed size, Eigen's LLT to round-off", "[solvers]") {
+  std::mt19937_64 rng(test::seed() + 33);
+  for (int c = 0; c < test::count(1000); ++c) {
+    const int n = 1 + c % 10;  // 9 and 10 take the generic kernel through the dispatch
+    const MatX G = random_matrix(rng, n + 2, n);
+    MatX H = MatX::Zero(kStorage, kStorage);
+    H.topLeftCorner(n, n) = G.topLeftCorner(n + 2, n).transpose() * G.topLeftCorner(n + 2, n);
+    const double rho = c % 4 == 0 ? 1e-3 : 0.0;
+    MatX L = MatX::Zero(kStorage, kStorage), L0 = L, U = L, U0 = L;
+    VecX scratch(kStorage);
+    INFO("case " << c << ", n " << n << ", rho " << rho);
+    const bool ok = detail::with_fixed_size(
+        n, [&](auto N) { return detail::factor_lower<N()>(H.data(), kStorage, L.data(), kStorage, n, rho, 0.0); });
+    REQUIRE(ok);
+    REQUIRE(detail::factor_lower<0>(H.data(), kStorage, L0.data(), kStorage, n, rho, 0.0));
+    detail::with_fixed_size(
+        n, [&](auto N) { detail::invert_transposed<N()>(L.data(), kStorage, U.data(), kStorage, scratch.data(), n); });
+    detail::invert_transposed<0>(L0.data(), kStorage, U0.data(), kStorage, scratch.data(), n);
+    for (int j = 0; j < n; ++j) {
+      CHECK(identical(&L(j, j), &L0(j, j), n - j));
+      CHECK(identical(&U(0, j), &U0(0, j), n));
+    }
+    const MatX Hr = H.topLeftCorner(n, n) + rho * MatX::Identity(n, n);
+    const Eigen::LLT<MatX> llt(Hr);
+    const MatX lower = L.topLeftCorner(n, n).triangularView<Eigen::Lower>();
+    CHECK((lower - MatX(llt.matrixL())).norm() <= 1e-10 * MatX(llt.matrixL()).norm());
+    const MatX upper = U.topLeftCorner(n, n);
+    CHECK((upper.transpose() * Hr * upper - MatX::Identity(n, n)).norm() <= 1e-8);
+    CHECK(upper.triangularView<Eigen::StrictlyLower>().toDenseMatrix().isZero());
+  }
+  // A pivot not above the threshold is refused.
+  MatX H = MatX::Zero(kStorage, kStorage), L = H;
+  H(0, 0) = 1.0;  // the second pivot is 0
+  CHECK_FALSE(detail::factor_lower<2>(H.data(), kStorage, L.data(), kStorage, 2, 0.0, 0.0));
+  CHECK_FALSE(detail::factor_lower<0>(H.data(), kStorage, L.data(), kStorage, 2, 0.0, 0.0));
+}
