@@ -266,13 +266,15 @@ Mat3 BallBoundary::gram(int a, int b) const noexcept {
   return G;
 }
 
-Vec3 BallBoundary::released_force(int slot) noexcept {
+bool BallBoundary::whiten_force() noexcept {
+  if (!(dot(force_.data(), force_.data(), n_) > 0.0)) return false;
+  whiten(force_.data());
+  off_held(force_.data());
+  return true;
+}
+
+Vec3 BallBoundary::released_force(int slot) const noexcept {
   // B P f = Yᵀ (L⁻¹f projected off the held rows), f the released rows' force.
-  if (!(dot(force_.data(), force_.data(), n_) > 0.0)) return Vec3::Zero();
-  if (slot == 0) {
-    whiten(force_.data());
-    off_held(force_.data());
-  }
   const Matrix3X& Y = rows_[static_cast<std::size_t>(slot)];
   Vec3 push = Vec3::Zero();
   for (int i = 0; i < n_; ++i) push += force_[i] * Y.col(i);
@@ -297,8 +299,9 @@ int BallBoundary::load_map(std::span<const BallTerm> balls, StackMat& M, StackVe
       M.block(first[a], first[b], balls[a].k, balls[b].k) = gram(a, b).topLeftCorner(balls[a].k, balls[b].k);
   StackVec w(K);
   v0.resize(K);
+  const bool forced = whiten_force();
   for (int b = 0; b < m; ++b) {
-    const Vec3 push = released_force(b);
+    const Vec3 push = forced ? released_force(b) : Vec3::Zero();
     for (int c = 0; c < balls[b].k; ++c) v0[first[b] + c] = balls[b].v[c] + push[c], w[first[b] + c] = balls[b].w[c];
   }
   force_.setZero();
@@ -315,7 +318,7 @@ bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const
   Mat3 M3 = Mat3::Zero();
   M3.topLeftCorner(k, k) = gram(0, 0).topLeftCorner(k, k);
   Vec3 z3 = Vec3::Zero();
-  const Vec3 push = released_force(0);
+  const Vec3 push = whiten_force() ? released_force(0) : Vec3::Zero();
   force_.setZero();
   for (int i = 0; i < k; ++i) {
     double Mw = 0.0;

@@ -115,9 +115,11 @@ class BallBoundary {
   void load_ball(const BallTerm& ball, int slot) noexcept;
   /// Y_aᵀY_b over the loaded balls a and b (3×3; rows and columns beyond their k unused).
   Mat3 gram(int a, int b) const noexcept;
-  /// B P f of the loaded ball in slot, f the released rows' force (whitened and projected in
-  /// place when slot 0 asks; callers clear it after the last ball).
-  Vec3 released_force(int slot) noexcept;
+  /// f ← L⁻¹f projected off the held rows, f the released rows' force (callers clear it after
+  /// their last use); false when f = 0.
+  bool whiten_force() noexcept;
+  /// B P f of the loaded ball in slot, from the whitened f.
+  Vec3 released_force(int slot) const noexcept;
   /// y ← L⁻¹y = Uᵀy (the H⁻¹ metric's coordinates).
   void whiten(double* y) const noexcept;
   /// y minus its part in the span of the held basis.
