@@ -2,6 +2,7 @@
 // as the run-time-size kernel (N = 0) and as Eigen's column-major product and triangular
 // solve; the Cholesky factor and L⁻ᵀ against Eigen's LLT to round-off. Leading dimensions
 // larger than n, and right-hand sides with zero entries (the solve skips them, as Eigen's does).
+// Beyond 8 the blocked kernels against the plain loops they reorder, to the bit.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Cholesky>
@@ -15,7 +16,7 @@ using namespace vfix;
 
 namespace {
 
-constexpr int kStorage = 11;  // leading dimension of every matrix here, > every size tested
+constexpr int kStorage = 27;  // leading dimension of every matrix here, > every size tested
 
 MatX random_matrix(std::mt19937_64& rng, int rows, int cols) {
   std::normal_distribution<double> N(0.0, 1.0);
@@ -39,7 +40,69 @@ bool identical(const double* a, const double* b, int n) {
   return true;
 }
 
+/// The kernels' documented order as plain loops, one entry at a time: L_ij = (H_ij [+ ρ] −
+/// Σ_{k<j} L_jk L_ik)·(1/L_jj), U_ic = (δ_ic − Σ_{k=i+1..c} L_ki U_kc)·(1/L_ii), y_j = Σ_k A_kj x_k.
+bool reference_factor(const MatX& H, int n, double rho, MatX& L) {
+  for (int j = 0; j < n; ++j) {
+    for (int i = j; i < n; ++i) {
+      double v = H(i, j);
+      if (i == j) v += rho;
+      for (int k = 0; k < j; ++k) v -= L(j, k) * L(i, k);
+      L(i, j) = v;
+    }
+    if (!(L(j, j) > 0.0)) return false;
+    L(j, j) = std::sqrt(L(j, j));
+    const double inv = 1.0 / L(j, j);
+    for (int i = j + 1; i < n; ++i) L(i, j) *= inv;
+  }
+  return true;
+}
+
+void reference_invert(const MatX& L, int n, MatX& U) {
+  for (int c = 0; c < n; ++c)
+    for (int i = c; i >= 0; --i) {
+      double v = i == c ? 1.0 : 0.0;
+      for (int k = i + 1; k <= c; ++k) v -= L(k, i) * U(k, c);
+      U(i, c) = v * (1.0 / L(i, i));
+    }
+}
+
+VecX reference_transposed_product(const MatX& A, const VecX& x, int n) {
+  VecX y = VecX::Zero(n);
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k < n; ++k) y[j] += A(k, j) * x[k];
+  return y;
+}
+
 }  // namespace
+
+TEST_CASE("blocked kernels: the plain loops' bits at every size", "[solvers]") {
+  std::mt19937_64 rng(test::seed() + 34);
+  for (int c = 0; c < test::count(600); ++c) {
+    const int n = 1 + c % 24;
+    const MatX G = random_matrix(rng, n + 2, n);
+    MatX H = MatX::Zero(kStorage, kStorage);
+    H.topLeftCorner(n, n) = G.topLeftCorner(n + 2, n).transpose() * G.topLeftCorner(n + 2, n);
+    const double rho = c % 3 == 0 ? 1e-3 : 0.0;
+    MatX L = MatX::Zero(kStorage, kStorage), Lr = L, U = MatX::Constant(kStorage, kStorage, 7.0),
+         Ur = MatX::Zero(kStorage, kStorage);
+    VecX scratch(kStorage);
+    INFO("case " << c << ", n " << n << ", rho " << rho);
+    REQUIRE(detail::factor_lower<0>(H.data(), kStorage, L.data(), kStorage, n, rho, 0.0));
+    REQUIRE(reference_factor(H, n, rho, Lr));
+    detail::invert_transposed<0>(L.data(), kStorage, U.data(), kStorage, scratch.data(), n);
+    reference_invert(Lr, n, Ur);
+    for (int j = 0; j < n; ++j) {
+      CHECK(identical(&L(j, j), &Lr(j, j), n - j));
+      CHECK(identical(&U(0, j), &Ur(0, j), n));  // zero below the diagonal, too
+    }
+    const VecX x = random_vector(rng, n, c % 2 == 0);
+    VecX y = VecX::Constant(kStorage, 7.0);
+    detail::transposed_product<0>(H.data(), kStorage, x.data(), y.data(), n);
+    const VecX yr = reference_transposed_product(H, x, n);
+    CHECK(identical(y.data(), yr.data(), n));
+  }
+}
 
 TEST_CASE("fixed-size products: Eigen's column-major product to the bit, Aᵀx as the generic kernel", "[solvers]") {
   std::mt19937_64 rng(test::seed() + 31);

@@ -3,6 +3,7 @@
 // at sizes known at compile time when n ≤ 8: the dispatch from a run-time n, the Cholesky
 // factor and its inverse, products and a triangular solve.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
@@ -35,13 +36,52 @@ decltype(auto) with_fixed_size(int n, F&& f) noexcept {
   }
 }
 
+/// Rows (or columns) a blocked kernel keeps in flight. Beyond 8 the kernels' sums are long
+/// dependency chains; four independent ones at a time let them overlap.
+constexpr int kBlock = 4;
+
+/// factor_lower for any n: each entry of L gets the same operations in the same order as in
+/// the unrolled kernel (the same bits), four rows of a column at a time.
+inline bool factor_lower_blocked(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl, int n, double rho,
+                                 double tiny) noexcept {
+  for (int j = 0; j < n; ++j) {
+    double* lj = L + j * ldl;
+    const double* hj = H + j * ldh;
+    int i0 = j;
+    for (; i0 + kBlock <= n; i0 += kBlock) {
+      double acc[kBlock];
+      for (int r = 0; r < kBlock; ++r) acc[r] = hj[i0 + r];
+      if (i0 == j) acc[0] += rho;
+      for (int k = 0; k < j; ++k) {
+        const double* lk = L + k * ldl;
+        const double f = lk[j];
+        for (int r = 0; r < kBlock; ++r) acc[r] -= f * lk[i0 + r];
+      }
+      for (int r = 0; r < kBlock; ++r) lj[i0 + r] = acc[r];
+    }
+    for (int i = i0; i < n; ++i) {
+      double acc = hj[i];
+      if (i == j) acc += rho;
+      for (int k = 0; k < j; ++k) acc -= L[k * ldl + j] * L[k * ldl + i];
+      lj[i] = acc;
+    }
+    if (!(lj[j] > tiny)) return false;
+    const double d = std::sqrt(lj[j]);
+    lj[j] = d;
+    const double inv = 1.0 / d;
+    for (int i = j + 1; i < n; ++i) lj[i] *= inv;
+  }
+  return true;
+}
+
 /// H + ρI = LLᵀ from H's lower triangle into L's, column by column with contiguous axpys
-/// (column-major, leading dimensions ldh and ldl). n = N when N > 0.
+/// (column-major, leading dimensions ldh and ldl). n = N when N > 0; N = 0 is the blocked kernel.
 /// @return false at a pivot not above tiny
 template <int N>
 bool factor_lower(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl, int n, double rho,
                   double tiny) noexcept {
-  if constexpr (N > 0) n = N;
+  if constexpr (N == 0) return factor_lower_blocked(H, ldh, L, ldl, n, rho, tiny);
+  n = N;
 #pragma GCC unroll 8
   for (int j = 0; j < n; ++j) {
     double* lj = L + j * ldl;
@@ -66,12 +106,48 @@ bool factor_lower(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl
   return true;
 }
 
+/// invert_transposed for any n: kBlock columns of U at a time, each entry summed in the same
+/// order as in the unrolled kernel (the same bits). A column's sums run from the row below
+/// the entry up to the column; the block's common range comes first, then each column's rest.
+inline void invert_transposed_blocked(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
+                                      int n) noexcept {
+  for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / L[i * ldl + i];
+  for (int c0 = 0; c0 < n; c0 += kBlock) {
+    const int width = std::min(kBlock, n - c0);
+    double* y[kBlock];
+    for (int l = 0; l < width; ++l) {
+      y[l] = U + (c0 + l) * ldu;
+      for (int i = c0 + l + 1; i < n; ++i) y[l][i] = 0.0;
+    }
+    for (int i = c0 + width - 1; i >= 0; --i) {
+      const double* li = L + i * ldl;
+      const int common_end = std::max(c0, i);  // every column of the block sums up to here
+      double v[kBlock];
+      for (int l = 0; l < kBlock; ++l) v[l] = (c0 + l == i) ? 1.0 : 0.0;
+      for (int k = i + 1; k <= common_end; ++k) {
+        const double a = li[k];
+        for (int l = 0; l < width; ++l) v[l] -= a * y[l][k];
+      }
+      for (int l = 0; l < width; ++l) {
+        const int c = c0 + l;
+        if (c < i) continue;
+        for (int k = common_end + 1; k <= c; ++k) v[l] -= li[k] * y[l][k];
+        y[l][i] = v[l] * inv_diag[i];
+      }
+    }
+  }
+}
+
 /// U = L⁻ᵀ (upper triangular, zero below) by solving LᵀU = I one column at a time; inv_diag
-/// is scratch for n entries. n = N when N > 0.
+/// is scratch for n entries. n = N when N > 0; N = 0 is the blocked kernel.
 template <int N>
 void invert_transposed(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
                        int n) noexcept {
-  if constexpr (N > 0) n = N;
+  if constexpr (N == 0) {
+    invert_transposed_blocked(L, ldl, U, ldu, inv_diag, n);
+    return;
+  }
+  n = N;
 #pragma GCC unroll 8
   for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / L[i * ldl + i];
 #pragma GCC unroll 8
@@ -91,12 +167,22 @@ void invert_transposed(const double* L, Eigen::Index ldl, double* U, Eigen::Inde
 }
 
 /// y_j = Σ_k A_kj x_k (y = Aᵀx, A n×n column-major with leading dimension lda): contiguous
-/// dot products, each summed in index order. n = N when N > 0.
+/// dot products, each summed in index order. n = N when N > 0; for N = 0, kBlock at a time.
 template <int N>
 void transposed_product(const double* A, Eigen::Index lda, const double* x, double* y, int n) noexcept {
-  if constexpr (N > 0) n = N;
+  int j = 0;
+  if constexpr (N > 0) {
+    n = N;
+  } else {
+    for (; j + kBlock <= n; j += kBlock) {
+      double v[kBlock] = {};
+      for (int k = 0; k < n; ++k)
+        for (int l = 0; l < kBlock; ++l) v[l] += A[(j + l) * lda + k] * x[k];
+      for (int l = 0; l < kBlock; ++l) y[j + l] = v[l];
+    }
+  }
 #pragma GCC unroll 8
-  for (int j = 0; j < n; ++j) {
+  for (; j < n; ++j) {
     const double* aj = A + j * lda;
     double v = 0.0;
 #pragma GCC unroll 8
