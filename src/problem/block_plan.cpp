@@ -12,13 +12,9 @@ namespace {
 
 /// Largest facet value max_j N_jᵀa of a block with a facet set: its polytope gauge × r.
 double facet_gauge(const ConstraintBlock& blk) noexcept {
-  const auto& N = blk.facets->directions;
+  const FacetSet& N = *blk.facets;
   double gauge = -kInf;
-  for (int j = 0; j < N.cols(); ++j) {
-    double d = 0.0;
-    for (int i = 0; i < blk.dim; ++i) d += N(i, j) * blk.a[i];
-    gauge = std::max(gauge, d);
-  }
+  for (int j = 0; j < N.count(); ++j) gauge = std::max(gauge, N.value(j, blk.a));
   return gauge;
 }
 

@@ -39,15 +39,12 @@ double ball_fraction(const Vec3& v0, const Vec3& v1, int k, double r, double bro
 /// The facet rows N v ≤ r_rows; only read when ‖v1‖ > r_rows (inside that ball every row holds).
 double facets_fraction(const ConstraintBlock& blk, const BlockPlan& p, const Vec3& v1, double slack) noexcept {
   if (!(norm_k(v1, blk.dim) > p.r_rows + slack)) return 1.0;
-  const auto& N = blk.facets->directions;
+  const FacetSet& N = *blk.facets;
   double alpha = 1.0;
-  for (int j = 0; j < N.cols(); ++j) {
-    double c1 = 0.0;
-    for (int i = 0; i < blk.dim; ++i) c1 += N(i, j) * v1[i];
+  for (int j = 0; j < N.count(); ++j) {
+    const double c1 = N.value(j, v1);
     if (!(c1 > p.r_rows + slack)) continue;  // the common case: only broken rows need c0
-    double c0 = 0.0;
-    for (int i = 0; i < blk.dim; ++i) c0 += N(i, j) * blk.a[i];
-    alpha = std::min(alpha, row_fraction(c0, c1, p.r_rows, slack));
+    alpha = std::min(alpha, row_fraction(N.value(j, blk.a), c1, p.r_rows, slack));
   }
   return alpha;
 }

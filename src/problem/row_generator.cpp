@@ -157,16 +157,14 @@ bool RowGenerator::add_all(QpProblem& pb) noexcept {
 int RowGenerator::separate_facets(QpProblem& pb, int b, const Vec3& v) noexcept {
   const ConstraintBlock& blk = blocks_->block(b);
   const BlockPlan& p = blocks_->plan_of(b);
-  const auto& N = blk.facets->directions;
+  const FacetSet& N = *blk.facets;
   const std::uint8_t* used = facet_used_.data() + p.facet_offset;
   double worst = config_->qp_feasibility_tolerance;
   if (facets_cannot_exceed(v, blk.dim, p.r_rows + worst)) return 0;
   int best = -1;
-  for (int j = 0; j < N.cols(); ++j) {
+  for (int j = 0; j < N.count(); ++j) {
     if (used[j]) continue;
-    double d = 0.0;
-    for (int i = 0; i < blk.dim; ++i) d += N(i, j) * v[i];
-    d -= p.r_rows;
+    const double d = N.value(j, v) - p.r_rows;
     if (d > worst) {
       worst = d;
       best = j;

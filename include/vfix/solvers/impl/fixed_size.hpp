@@ -36,8 +36,8 @@ decltype(auto) with_fixed_size(int n, F&& f) noexcept {
   }
 }
 
-/// Rows (or columns) a blocked kernel keeps in flight. Beyond 8 the kernels' sums are long
-/// dependency chains; four independent ones at a time let them overlap.
+/// Rows (or dot products) a blocked kernel keeps in flight. Beyond 8 the kernels' sums are
+/// long dependency chains; four independent ones at a time let them overlap.
 constexpr int kBlock = 4;
 
 /// factor_lower for any n: each entry of L gets the same operations in the same order as in
@@ -106,45 +106,33 @@ bool factor_lower(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl
   return true;
 }
 
-/// invert_transposed for any n: kBlock columns of U at a time, each entry summed in the same
-/// order as in the unrolled kernel (the same bits). A column's sums run from the row below
-/// the entry up to the column; the block's common range comes first, then each column's rest.
-inline void invert_transposed_blocked(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
+/// invert_transposed for any n, by rows from the last: a row's entries are independent sums
+/// (each in the unrolled kernel's order, the same bits), so they overlap where a column's
+/// entries, each waiting for the one below, could not.
+inline void invert_transposed_by_rows(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
                                       int n) noexcept {
   for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / L[i * ldl + i];
-  for (int c0 = 0; c0 < n; c0 += kBlock) {
-    const int width = std::min(kBlock, n - c0);
-    double* y[kBlock];
-    for (int l = 0; l < width; ++l) {
-      y[l] = U + (c0 + l) * ldu;
-      for (int i = c0 + l + 1; i < n; ++i) y[l][i] = 0.0;
-    }
-    for (int i = c0 + width - 1; i >= 0; --i) {
-      const double* li = L + i * ldl;
-      const int common_end = std::max(c0, i);  // every column of the block sums up to here
-      double v[kBlock];
-      for (int l = 0; l < kBlock; ++l) v[l] = (c0 + l == i) ? 1.0 : 0.0;
-      for (int k = i + 1; k <= common_end; ++k) {
-        const double a = li[k];
-        for (int l = 0; l < width; ++l) v[l] -= a * y[l][k];
-      }
-      for (int l = 0; l < width; ++l) {
-        const int c = c0 + l;
-        if (c < i) continue;
-        for (int k = common_end + 1; k <= c; ++k) v[l] -= li[k] * y[l][k];
-        y[l][i] = v[l] * inv_diag[i];
-      }
+  for (int c = 0; c < n; ++c)
+    for (int i = c + 1; i < n; ++i) U[c * ldu + i] = 0.0;
+  for (int i = n - 1; i >= 0; --i) {
+    const double* li = L + i * ldl;
+    U[i * ldu + i] = inv_diag[i];  // 1·(1/L_ii)
+    for (int c = i + 1; c < n; ++c) {
+      const double* uc = U + c * ldu;
+      double v = 0.0;
+      for (int k = i + 1; k <= c; ++k) v -= li[k] * uc[k];
+      U[c * ldu + i] = v * inv_diag[i];
     }
   }
 }
 
 /// U = L⁻ᵀ (upper triangular, zero below) by solving LᵀU = I one column at a time; inv_diag
-/// is scratch for n entries. n = N when N > 0; N = 0 is the blocked kernel.
+/// is scratch for n entries. n = N when N > 0; N = 0 is the kernel by rows.
 template <int N>
 void invert_transposed(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
                        int n) noexcept {
   if constexpr (N == 0) {
-    invert_transposed_blocked(L, ldl, U, ldu, inv_diag, n);
+    invert_transposed_by_rows(L, ldl, U, ldu, inv_diag, n);
     return;
   }
   n = N;
