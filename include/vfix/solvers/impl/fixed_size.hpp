@@ -37,13 +37,15 @@ decltype(auto) with_fixed_size(int n, F&& f) noexcept {
 }
 
 /// Rows (or dot products) a blocked kernel keeps in flight. Beyond 8 the kernels' sums are
-/// long dependency chains; four independent ones at a time let them overlap.
+/// long dependency chains; four independent ones at a time let them overlap. The kernels for
+/// any n are kept out of line: inlined into the size dispatch, they made its callers too big
+/// to inline in turn, and the QP at n = 7 lost 25 % on a cold solve of 432 rows.
 constexpr int kBlock = 4;
 
 /// factor_lower for any n: each entry of L gets the same operations in the same order as in
 /// the unrolled kernel (the same bits), four rows of a column at a time.
-inline bool factor_lower_blocked(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl, int n, double rho,
-                                 double tiny) noexcept {
+[[gnu::noinline]] inline bool factor_lower_blocked(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl,
+                                                   int n, double rho, double tiny) noexcept {
   for (int j = 0; j < n; ++j) {
     double* lj = L + j * ldl;
     const double* hj = H + j * ldh;
@@ -109,8 +111,8 @@ bool factor_lower(const double* H, Eigen::Index ldh, double* L, Eigen::Index ldl
 /// invert_transposed for any n, by rows from the last: a row's entries are independent sums
 /// (each in the unrolled kernel's order, the same bits), so they overlap where a column's
 /// entries, each waiting for the one below, could not.
-inline void invert_transposed_by_rows(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu, double* inv_diag,
-                                      int n) noexcept {
+[[gnu::noinline]] inline void invert_transposed_by_rows(const double* L, Eigen::Index ldl, double* U, Eigen::Index ldu,
+                                                        double* inv_diag, int n) noexcept {
   for (int i = 0; i < n; ++i) inv_diag[i] = 1.0 / L[i * ldl + i];
   for (int c = 0; c < n; ++c)
     for (int i = c + 1; i < n; ++i) U[c * ldu + i] = 0.0;
@@ -154,28 +156,38 @@ void invert_transposed(const double* L, Eigen::Index ldl, double* U, Eigen::Inde
   }
 }
 
+/// transposed_product for any n: kBlock dot products at a time, each summed in index order.
+[[gnu::noinline]] inline void transposed_product_blocked(const double* A, Eigen::Index lda, const double* x, double* y,
+                                                         int n) noexcept {
+  int j = 0;
+  for (; j + kBlock <= n; j += kBlock) {
+    double v[kBlock] = {};
+    for (int k = 0; k < n; ++k)
+      for (int l = 0; l < kBlock; ++l) v[l] += A[(j + l) * lda + k] * x[k];
+    for (int l = 0; l < kBlock; ++l) y[j + l] = v[l];
+  }
+  for (; j < n; ++j) {
+    double v = 0.0;
+    for (int k = 0; k < n; ++k) v += A[j * lda + k] * x[k];
+    y[j] = v;
+  }
+}
+
 /// y_j = Σ_k A_kj x_k (y = Aᵀx, A n×n column-major with leading dimension lda): contiguous
-/// dot products, each summed in index order. n = N when N > 0; for N = 0, kBlock at a time.
+/// dot products, each summed in index order. n = N when N > 0; N = 0 is the blocked kernel.
 template <int N>
 void transposed_product(const double* A, Eigen::Index lda, const double* x, double* y, int n) noexcept {
-  int j = 0;
-  if constexpr (N > 0) {
-    n = N;
+  if constexpr (N == 0) {
+    transposed_product_blocked(A, lda, x, y, n);
   } else {
-    for (; j + kBlock <= n; j += kBlock) {
-      double v[kBlock] = {};
-      for (int k = 0; k < n; ++k)
-        for (int l = 0; l < kBlock; ++l) v[l] += A[(j + l) * lda + k] * x[k];
-      for (int l = 0; l < kBlock; ++l) y[j + l] = v[l];
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) {
+      const double* aj = A + j * lda;
+      double v = 0.0;
+#pragma GCC unroll 8
+      for (int k = 0; k < N; ++k) v += aj[k] * x[k];
+      y[j] = v;
     }
-  }
-#pragma GCC unroll 8
-  for (; j < n; ++j) {
-    const double* aj = A + j * lda;
-    double v = 0.0;
-#pragma GCC unroll 8
-    for (int k = 0; k < n; ++k) v += aj[k] * x[k];
-    y[j] = v;
   }
 }
 
