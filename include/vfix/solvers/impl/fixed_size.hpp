@@ -38,8 +38,8 @@ decltype(auto) with_fixed_size(int n, F&& f) noexcept {
 
 /// Rows (or dot products) a blocked kernel keeps in flight. Beyond 8 the kernels' sums are
 /// long dependency chains; four independent ones at a time let them overlap. The kernels for
-/// any n are kept out of line: inlined into the size dispatch, they made its callers too big
-/// to inline in turn, and the QP at n = 7 lost 25 % on a cold solve of 432 rows.
+/// any n are kept out of line: inlined into the size dispatch, they changed what GCC inlined
+/// around it, and the QP at n = 7 lost 25 % on a cold solve of 432 rows.
 constexpr int kBlock = 4;
 
 /// factor_lower for any n: each entry of L gets the same operations in the same order as in
