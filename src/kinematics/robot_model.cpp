@@ -76,6 +76,15 @@ RobotModel::JointShape shape_of(const Joint& j) {
     for (int k = 0; k < 3; ++k)
       if (a[(k + 1) % 3] == 0.0 && a[(k + 2) % 3] == 0.0) shape.axis_index = k;
   }
+  if (j.moves() && j.type != JointType::prismatic && shape.axis_index < 0) {
+    Mat3 K;
+    K << 0.0, -j.axis.z(), j.axis.y(), j.axis.z(), 0.0, -j.axis.x(), -j.axis.y(), j.axis.x(), 0.0;
+    shape.general_turn = true;
+    shape.turn_fixed = j.origin.linear();
+    shape.turn_sine = shape.turn_fixed * K;
+    shape.turn_versine = shape.turn_sine * K;
+    shape.origin_axis = shape.turn_fixed * j.axis;
+  }
   return shape;
 }
 

@@ -64,6 +64,20 @@ inline void turn_about_coordinate_axis(Mat3& R, int index, double along, double 
   }
 }
 
+/// current ← current · origin · Rot(a, q) for a general revolute joint, from the shape's
+/// matrices: one 3×3 product where the isometry product and the AngleAxis matrix took two.
+/// The frame before the turn gives the axis and its point in the base frame.
+inline void turn_about_general_axis(Pose& current, const RobotModel::JointShape& shape, const Vec3& offset, double q,
+                                    Vec3& axis_base, Vec3& axis_point) noexcept {
+  const Mat3 before = current.linear();
+  axis_point = before * offset + current.translation();
+  axis_base = before * shape.origin_axis;
+  const double s = std::sin(q), versine = 1.0 - std::cos(q);
+  const Mat3 turn = shape.turn_fixed + s * shape.turn_sine + versine * shape.turn_versine;
+  current.translation() = axis_point;
+  current.linear() = before * turn;
+}
+
 }  // namespace kinematics_detail
 
 /// Poses of every link of the chain for the joint positions q (size dof(), [rad or m], chain
@@ -79,6 +93,14 @@ inline void forward_kinematics(const RobotModel& model, KinematicsWorkspace& ws,
   for (std::size_t i = 0; i < chain.size(); ++i) {
     const Joint& joint = chain[i];
     const RobotModel::JointShape& shape = model.shape(i);
+    if (shape.general_turn) {
+      const auto j = static_cast<std::size_t>(k);
+      kinematics_detail::turn_about_general_axis(current, shape, joint.origin.translation(), q[k], ws.joint_axes_[j],
+                                                 ws.joint_origins_[j]);
+      ++k;
+      ws.link_poses_[i + 1] = current;
+      continue;
+    }
     kinematics_detail::compose_origin(current, joint.origin, shape.origin_rotates);
     if (joint.moves()) {
       const Vec3 axis_base = current.linear() * joint.axis;
@@ -87,12 +109,10 @@ inline void forward_kinematics(const RobotModel& model, KinematicsWorkspace& ws,
       const double qk = q[k];
       if (joint.type == JointType::prismatic) {
         current.translation() += axis_base * qk;
-      } else if (shape.axis_index >= 0) {
+      } else {
         Mat3 R = current.linear();
         kinematics_detail::turn_about_coordinate_axis(R, shape.axis_index, joint.axis[shape.axis_index], qk);
         current.linear() = R;
-      } else {
-        current.linear() = current.linear() * Eigen::AngleAxisd(qk, joint.axis).toRotationMatrix();
       }
       ++k;
     }

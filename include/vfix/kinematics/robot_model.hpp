@@ -79,6 +79,12 @@ class RobotModel {
   struct JointShape {
     bool origin_rotates = true;  ///< the origin's rotation is not exactly the identity
     int axis_index = -1;         ///< 0, 1, 2: the axis has exact zeros off this entry; -1: general
+    /// A revolute joint about a general axis a, with O its origin's rotation and K = [a]×:
+    /// O·Rot(a, q) = O + sin q·OK + (1 − cos q)·OK² (Rodrigues), its three matrices kept,
+    /// and O·a (the axis in the parent's frame).
+    bool general_turn = false;
+    Mat3 turn_fixed = Mat3::Zero(), turn_sine = Mat3::Zero(), turn_versine = Mat3::Zero();
+    Vec3 origin_axis = Vec3::Zero();
   };
   const JointShape& shape(std::size_t i) const noexcept { return shapes_[i]; }
 

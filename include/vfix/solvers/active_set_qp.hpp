@@ -11,7 +11,7 @@
 /// iterate minimizes the objective on its active manifold, and the objective rises strictly
 /// with every constraint added, so no active set repeats (the cycling guard is the
 /// iteration cap, for round-off). The factorization kept is J = L⁻ᵀQ, R with H = LLᵀ and
-/// Qᵀ L⁻¹ N = [R; 0] (N the active normals), updated by Givens rotations: O(n²) per change.
+/// Qᵀ L⁻¹ N = [R; 0] (N the active normals), updated by Givens rotations (a Householder reflection to add one beyond 8 variables): O(n²) per change.
 /// When a constraint to add depends linearly on the active ones and no active one can be
 /// dropped, the dual is unbounded: the problem is infeasible, and the dependence
 /// coefficients are a Farkas certificate over the conflicting constraints.
@@ -163,7 +163,13 @@ class ActiveSetQp {
   std::uint8_t& flag(const ActiveConstraint& ac) noexcept;
   void compute_d() noexcept;     // d = Jᵀc
   void compute_step() noexcept;  // d = Jᵀc, z = J₂d₂, r = R⁻¹d₁
+  /// Adds the constraint whose d = Jᵀc is loaded: d's tail below q zeroed (J updated with
+  /// it), d's head the new column of R.
   void add_to_factorization() noexcept;
+  /// The tail zeroed by one reflection; false (nothing changed) when its squares underflow.
+  bool reflect_tail() noexcept;
+  /// The tail zeroed by Givens rotations from the last entry up.
+  void rotate_tail() noexcept;
   void drop(int l) noexcept;
   Outcome add_equalities(const QpProblem& pb) noexcept;
   Outcome add_working_set(const QpProblem& pb, std::span<const ActiveConstraint> ws) noexcept;
@@ -229,6 +235,7 @@ class ActiveSetQp {
   MatX R_;   // upper triangular, leading q×q
   VecX x_, x0_, gbuf_, xprev_;
   VecX c_, d_, z_, r_, u_, w_;
+  VecX reflection_;                        // J·u of reflect_tail
   VecX s_;                                 // slacks of the inequality rows
   std::vector<ActiveConstraint> act_;      // leading q_ entries in use
   std::vector<ActiveConstraint> ws_;       // scratch working set (refinement, resume fallback)

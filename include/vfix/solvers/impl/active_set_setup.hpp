@@ -45,6 +45,7 @@ inline ActiveSetQp::ActiveSetQp(int max_vars, int max_rows, int max_eq, QpSettin
   r_ = VecX::Zero(nv + 1);
   u_ = VecX::Zero(nv + 1);
   w_ = VecX::Zero(nv + 1);
+  reflection_ = VecX::Zero(nv);
   s_ = VecX::Zero(std::max(max_rows, 1));
   act_.resize(static_cast<std::size_t>(nv) + 1);
   skipped_.resize(static_cast<std::size_t>(max_rows) + 2 * static_cast<std::size_t>(nv));

@@ -14,6 +14,28 @@ inline double rotation_norm(double a, double b) noexcept {
   const double h = std::sqrt(a * a + b * b);
   return h >= 0x1p-500 ? h : std::hypot(a, b);
 }
+
+/// Beyond this many variables a new column of R is made by one Householder reflection: its
+/// update of J is two passes over contiguous columns, where the n − q − 1 Givens rotations
+/// each wait on the last one's square root (at smaller sizes they take fewer operations).
+constexpr int kReflectBeyond = 8;
+
+/// A ← A(I − β uuᵀ) for the rows × m block A (column-major, leading dimension lda); w scratch
+/// of `rows`. Out of line, as the blocked kernels (fixed_size.hpp).
+[[gnu::noinline]] inline void reflect_columns(double* A, Eigen::Index lda, int rows, const double* u, int m,
+                                              double beta, double* w) noexcept {
+  for (int k = 0; k < rows; ++k) w[k] = 0.0;
+  for (int j = 0; j < m; ++j) {
+    const double* aj = A + j * lda;
+    const double uj = u[j];
+    for (int k = 0; k < rows; ++k) w[k] += aj[k] * uj;
+  }
+  for (int j = 0; j < m; ++j) {
+    double* aj = A + j * lda;
+    const double s = beta * u[j];
+    for (int k = 0; k < rows; ++k) aj[k] -= s * w[k];
+  }
+}
 }  // namespace detail
 
 inline std::uint8_t& ActiveSetQp::flag(const ActiveConstraint& ac) noexcept {
@@ -100,6 +122,33 @@ inline void ActiveSetQp::compute_step() noexcept {
 }
 
 inline void ActiveSetQp::add_to_factorization() noexcept {
+  const int q = q_;
+  if (n_ <= detail::kReflectBeyond || !reflect_tail()) rotate_tail();
+  R_.col(q).head(q + 1) = d_.head(q + 1);
+  q_ = q + 1;
+}
+
+inline bool ActiveSetQp::reflect_tail() noexcept {
+  // t = d[q, n) → −sign(t₀)‖t‖e₀ by Q = I − uuᵀ/(‖t‖(‖t‖ + |t₀|)), u = t + sign(t₀)‖t‖e₀
+  // (no cancellation in u₀); J ← JQ keeps d = Jᵀc. Tails whose squares underflow are left
+  // to the rotations, which take hypot there.
+  const int n = n_, q = q_, m = n - q;
+  double below = 0.0;
+  for (int j = q + 1; j < n; ++j) below += d_[j] * d_[j];
+  if (below == 0.0) return true;  // nothing to zero: as the rotations, which skip b = 0
+  const double head = d_[q];
+  const double norm = std::sqrt(head * head + below);
+  if (!(norm >= 0x1p-500)) return false;
+  const double sign = head < 0.0 ? -1.0 : 1.0;
+  d_[q] = head + sign * norm;
+  detail::reflect_columns(&J_(0, q), J_.outerStride(), n, &d_[q], m, 1.0 / (norm * (norm + std::abs(head))),
+                          reflection_.data());
+  d_[q] = -sign * norm;
+  d_.segment(q + 1, m - 1).setZero();
+  return true;
+}
+
+inline void ActiveSetQp::rotate_tail() noexcept {
   const int n = n_, q = q_;
   for (int j = n - 1; j > q; --j) {
     const double a = d_[j - 1], b = d_[j];
@@ -114,8 +163,6 @@ inline void ActiveSetQp::add_to_factorization() noexcept {
       J_(k, j) = -sn * t1 + cs * t2;
     }
   }
-  R_.col(q).head(q + 1) = d_.head(q + 1);
-  q_ = q + 1;
 }
 
 inline void ActiveSetQp::drop(int l) noexcept {
