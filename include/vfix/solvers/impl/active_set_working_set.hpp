@@ -24,12 +24,9 @@ constexpr int kReflectBeyond = 8;
 /// of `rows`. Out of line, as the blocked kernels (fixed_size.hpp).
 [[gnu::noinline]] inline void reflect_columns(double* A, Eigen::Index lda, int rows, const double* u, int m,
                                               double beta, double* w) noexcept {
-  for (int k = 0; k < rows; ++k) w[k] = 0.0;
-  for (int j = 0; j < m; ++j) {
-    const double* aj = A + j * lda;
-    const double uj = u[j];
-    for (int k = 0; k < rows; ++k) w[k] += aj[k] * uj;
-  }
+  // w = Au by Eigen's gemv, whose accumulators stay in registers across the columns.
+  const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> a(A, rows, m, Eigen::OuterStride<>(lda));
+  Eigen::Map<Eigen::VectorXd>(w, rows).noalias() = a * Eigen::Map<const Eigen::VectorXd>(u, m);
   for (int j = 0; j < m; ++j) {
     double* aj = A + j * lda;
     const double s = beta * u[j];
