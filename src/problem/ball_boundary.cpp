@@ -33,6 +33,52 @@ constexpr double kRootUlps = 4.0;
 /// Newton steps at most (it converges quadratically; far fewer are taken).
 constexpr int kMaxNewton = 60;
 
+/// The direct path (detail::secular_by_ldlt) takes M whose smallest eigenvalue is above this
+/// fraction of trace(BH⁻¹Bᵀ), by the lower bound det M / c₂(M) (c₂ the sum of M's principal
+/// 2×2 minors, at least λ_max·λ_mid): I + σM's condition is below its inverse for every σ.
+/// Nearer singular, the eigenbasis decides which directions no step reaches [-].
+constexpr double kDirectEigenvalue = 1e-4;
+/// ... and det M above this fraction of trace³, where its own round-off (a few ε·trace³)
+/// cannot make the bound [-].
+constexpr double kDirectDeterminant = 1e-10;
+/// The direct path's root must have ‖v‖ within this fraction of r [-].
+constexpr double kDirectRoot = 1e-12;
+
+/// The principal 2×2 minors' sum c₂ and the determinant of the symmetric 3×3 A (upper triangle).
+struct Invariants3 {
+  explicit Invariants3(const Mat3& A) noexcept
+      : c00(A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2)),
+        c11(A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2)),
+        c22(A(0, 0) * A(1, 1) - A(0, 1) * A(0, 1)),
+        minors(c00 + c11 + c22),
+        det(A(0, 0) * c00 + A(0, 1) * (A(0, 2) * A(1, 2) - A(0, 1) * A(2, 2)) +
+            A(0, 2) * (A(0, 1) * A(1, 2) - A(0, 2) * A(1, 1))) {}
+  double c00, c11, c22, minors, det;
+};
+
+/// Solves with a symmetric positive definite 3×3 A = LDLᵀ (lower triangle read): no square
+/// roots, backward stable, so a solution loses round-off of A's condition only.
+class Ldlt3 {
+ public:
+  explicit Ldlt3(const Mat3& A) noexcept {
+    inverse_d0_ = 1.0 / A(0, 0);
+    l10_ = A(1, 0) * inverse_d0_;
+    l20_ = A(2, 0) * inverse_d0_;
+    const double d1 = A(1, 1) - l10_ * A(1, 0);
+    inverse_d1_ = 1.0 / d1;
+    l21_ = (A(2, 1) - l20_ * A(1, 0)) * inverse_d1_;
+    inverse_d2_ = 1.0 / (A(2, 2) - l20_ * A(2, 0) - l21_ * l21_ * d1);
+  }
+  Vec3 solve(const Vec3& b) const noexcept {
+    const double y1 = b[1] - l10_ * b[0], y2 = b[2] - l20_ * b[0] - l21_ * y1;
+    const double x2 = y2 * inverse_d2_, x1 = y1 * inverse_d1_ - l21_ * x2;
+    return {b[0] * inverse_d0_ - l10_ * x1 - l20_ * x2, x1, x2};
+  }
+
+ private:
+  double inverse_d0_, inverse_d1_, inverse_d2_, l10_, l20_, l21_;
+};
+
 /// Solves with I + MS: SmallLu up to 8 stacked rows (Eigen's LU to the bit, without its
 /// dispatch), Eigen's LU beyond (three 3-D balls), so that every result stays Eigen's.
 class StackLu {
@@ -158,6 +204,31 @@ bool secular_newton(JointBalls& joint, Multipliers& sigma) noexcept {
 }
 
 }  // namespace
+
+namespace detail {
+
+bool secular_by_ldlt(const Mat3& M, const Vec3& z, double r, double scale, Vec3& v, double& sigma) noexcept {
+  const Invariants3 of_m(M);
+  if (!(of_m.det > kDirectEigenvalue * scale * of_m.minors && of_m.det > kDirectDeterminant * scale * scale * scale))
+    return false;
+  const double eps = std::numeric_limits<double>::epsilon();
+  sigma = std::max(0.0, (z.norm() / r - 1.0) / M.trace());
+  for (int it = 0; it < kMaxNewton; ++it) {
+    const Ldlt3 A(Mat3::Identity() + sigma * M);
+    v = A.solve(z);
+    const double s = v.squaredNorm(), nv = std::sqrt(s);
+    if (nv - r <= kRootUlps * eps * r) break;
+    const double pull = v.dot(A.solve(M * v));  // vᵀ(I + σM)⁻¹Mv = −½ d‖v‖²/dσ
+    const double step = (nv / r - 1.0) * s / pull;
+    if (!(step > 0.0) || !std::isfinite(step)) return false;
+    sigma += step;
+    if (!(step > eps * sigma)) break;
+  }
+  v = Ldlt3(Mat3::Identity() + sigma * M).solve(z);
+  return std::abs(v.norm() - r) <= kDirectRoot * r && std::isfinite(sigma);
+}
+
+}  // namespace detail
 
 BallBoundary::BallBoundary(int max_vars)
     : lower_(MatX::Zero(max_vars, max_vars)),
@@ -326,6 +397,11 @@ bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const
     z3[i] = v[i] + Mw + push[i];
   }
   if (!(z3.norm() > r)) return false;
+  double sigma = 0.0;
+  if (k == 3 && detail::secular_by_ldlt(M3, z3, r, scale_.head(k).sum(), v_star, sigma)) {
+    sigma_[0] = sigma;
+    return true;
+  }
   Vec3 mu;
   Mat3 V;
   if (!symmetric_eigen3(M3, mu, V)) return false;
@@ -340,7 +416,7 @@ bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const
   }
   if (!(unreachable < r * r)) return false;
   // Newton on f(σ) = 1/‖v(σ)‖ − 1/r, concave and increasing: monotone from σ = 0.
-  double sigma = 0.0;
+  sigma = 0.0;
   Vec3 t;
   for (int it = 0; it < kMaxNewton; ++it) {
     double s = 0.0, ds = 0.0;

@@ -3,7 +3,10 @@
 // several balls, coordinate ascent on the dual with such a bisection per ball.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -179,6 +182,59 @@ TEST_CASE("BallBoundary reports no boundary point when the ball is not active or
   CHECK_FALSE(ball.use_inverse_factor(U, p.n));
   CHECK(ball.use_inverse_factor(inverse_factor(p.H), p.n));
   CHECK(ball.boundary_point(p.B, p.k, v_free, Vec3::Zero(), 0.5 * v_free.norm(), v_star));
+}
+
+namespace {
+
+/// M = V diag(λ) Vᵀ with V a random rotation.
+Mat3 with_eigenvalues(std::mt19937_64& rng, const Vec3& lambda) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  const Mat3 V = Eigen::Quaterniond(N(rng), N(rng), N(rng), N(rng)).normalized().toRotationMatrix();
+  return V * lambda.asDiagonal() * V.transpose();
+}
+
+/// The root of ‖(I + σM)⁻¹z‖ = r in M's eigenbasis (Eigen's solver), bisected on σ.
+double secular_root(const Mat3& M, const Vec3& z, double r) {
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(M);
+  const Vec3 y = es.eigenvectors().transpose() * z;
+  auto norm_at = [&](double sigma) { return y.cwiseQuotient((Vec3::Ones() + sigma * es.eigenvalues()).eval()).norm(); };
+  double lo = 0.0, hi = 1.0;
+  while (norm_at(hi) > r) hi *= 2.0;
+  for (int i = 0; i < 200; ++i) (norm_at(0.5 * (lo + hi)) > r ? lo : hi) = 0.5 * (lo + hi);
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+TEST_CASE("The secular equation by LDLᵀ solves: the eigenbasis's root, or declined near singular",
+          "[problem][ball_boundary]") {
+  std::mt19937_64 rng(vfix::test::seed() + 73);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const int count = vfix::test::count(2000);
+  for (int c = 0; c < count; ++c) {
+    // Eigenvalues spread over up to 10³ (above the path's 10⁻⁴ floor), z 1.01–100 radii out.
+    const double top = std::exp(uniform(rng, -10.0, 10.0));
+    const Vec3 lambda(top, top * std::exp(uniform(rng, -6.9, 0.0)), top * std::exp(uniform(rng, -6.9, 0.0)));
+    const Mat3 M = with_eigenvalues(rng, lambda);
+    const Vec3 z = Vec3(N(rng), N(rng), N(rng)).normalized() * std::exp(uniform(rng, -5.0, 5.0));
+    const double r = z.norm() / std::exp(uniform(rng, 0.01, 4.6));
+    Vec3 v;
+    double sigma = -1.0;
+    INFO("case " << c << ": eigenvalues " << lambda.transpose() << ", |z|/r " << z.norm() / r);
+    REQUIRE(detail::secular_by_ldlt(M, z, r, M.trace(), v, sigma));
+    const double root = secular_root(M, z, r);
+    CHECK(std::abs(sigma - root) <= 1e-9 * root);
+    CHECK(std::abs(v.norm() - r) <= 1e-12 * r);
+    const Vec3 expected = (Mat3::Identity() + root * M).ldlt().solve(z);
+    CHECK((v - expected).norm() <= 1e-9 * r);
+  }
+  // Declined: an eigenvalue below 10⁻⁴ of the scale, or M of rank 2; and a pair that passes.
+  const Vec3 z(3.0, -2.0, 1.0);
+  Vec3 v;
+  double sigma = 0.0;
+  CHECK_FALSE(detail::secular_by_ldlt(with_eigenvalues(rng, Vec3(1.0, 0.5, 1e-6)), z, 1.0, 1.5, v, sigma));
+  CHECK_FALSE(detail::secular_by_ldlt(with_eigenvalues(rng, Vec3(1.0, 0.5, 0.0)), z, 1.0, 1.5, v, sigma));
+  CHECK(detail::secular_by_ldlt(with_eigenvalues(rng, Vec3(1.0, 0.5, 1e-3)), z, 1.0, 1.5, v, sigma));
 }
 
 namespace {

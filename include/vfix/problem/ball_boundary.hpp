@@ -32,6 +32,19 @@ struct BallTerm {
   double r = 0.0;               ///< radius (> 0) [units of v]
 };
 
+namespace detail {
+/// v = (I + σM)⁻¹z with ‖v‖ = r by Newton on 1/‖v(σ)‖ − 1/r, each step solving with I + σM
+/// by its LDLᵀ: no eigen-decomposition of M. The start σ₀ = (‖z‖/r − 1)/trace M is left of
+/// the root (trace M ≥ λ_max gives ‖v(σ₀)‖ ≥ ‖z‖/(1 + σ₀λ_max) ≥ r), so the steps increase
+/// monotonically to it as from σ = 0, one or two fewer. M symmetric positive semidefinite,
+/// ‖z‖ > r > 0; scale bounds M's eigenvalues (BallBoundary passes trace(BH⁻¹Bᵀ) of the ball
+/// before the held rows). false: M too near singular (λ_min below 10⁻⁴·scale by the bound
+/// det M/c₂, c₂ the sum of its principal 2×2 minors, or det M below 10⁻¹⁰·scale³), a step
+/// not finite, or ‖v‖ ending more than 10⁻¹²·r from r: BallBoundary then takes M's
+/// eigenbasis. Real-time.
+bool secular_by_ldlt(const Mat3& M, const Vec3& z, double r, double scale, Vec3& v, double& sigma) noexcept;
+}  // namespace detail
+
 class BallBoundary {
  public:
   /// Balls of one boundary_points call at most.
