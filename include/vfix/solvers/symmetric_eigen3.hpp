@@ -2,7 +2,8 @@
 /// @file
 /// Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi rotations (Golub & Van Loan,
 /// Matrix Computations, §8.5): A = V diag(λ) Vᵀ with V orthonormal. The ball boundary takes
-/// one of M = BPBᵀ every boundary point; Eigen's SelfAdjointEigenSolver gets there by a
+/// one of M = BPBᵀ when M is near singular (the other boundary points solve with I + σM
+/// directly, ball_boundary.hpp); Eigen's SelfAdjointEigenSolver gets there by a
 /// Householder tridiagonalization and QR steps: 1 400 instructions a call on the demo's hold,
 /// against 820 here. Each rotation zeroes one off-diagonal pair; the off-diagonal part shrinks
 /// quadratically once small, so three or four sweeps reach round-off. Accuracy: ‖A − VΛVᵀ‖
