@@ -165,6 +165,19 @@ inline RunResult run(const Task& task, std::vector<std::unique_ptr<Fixture>> fix
   return run(task, std::move(fixtures), cfg, cycles, circle, moving_eye);
 }
 
+/// The wanted displacement toward the start tip plus a tremor of `rms` per axis (sums of
+/// sines at 8–12 Hz, unlike per axis): the tip pushed on a dot at the start in a new direction
+/// every cycle.
+inline InputLaw tremor_about(const Task& task, double rms, double dt) {
+  return [&task, rms, dt](int k, const Vec3& tip) {
+    const double t = k * dt, w = 2.0 * M_PI;
+    const Vec3 wave(std::sin(w * 10.0 * t) + std::sin(w * 8.3 * t + 1.0),
+                    std::sin(w * 11.1 * t + 2.0) + std::sin(w * 9.2 * t + 0.5),
+                    std::sin(w * 12.0 * t + 4.0) + std::sin(w * 8.8 * t + 3.0));
+    return Vec3(task.tip0 + rms * wave - tip);  // each sum of two sines has RMS 1
+  };
+}
+
 /// The retinal robot at the demo's start (RCM pitch j4 = −20°) and its pivoting task (which
 /// points to the robot: not copyable).
 struct RetinalTask {
