@@ -44,17 +44,11 @@ constexpr double kDirectDeterminant = 1e-10;
 /// The direct path's root must have ‖v‖ within this fraction of r [-].
 constexpr double kDirectRoot = 1e-12;
 
-/// The principal 2×2 minors' sum c₂ and the determinant of the symmetric 3×3 A (upper triangle).
-struct Invariants3 {
-  explicit Invariants3(const Mat3& A) noexcept
-      : c00(A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2)),
-        c11(A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2)),
-        c22(A(0, 0) * A(1, 1) - A(0, 1) * A(0, 1)),
-        minors(c00 + c11 + c22),
-        det(A(0, 0) * c00 + A(0, 1) * (A(0, 2) * A(1, 2) - A(0, 1) * A(2, 2)) +
-            A(0, 2) * (A(0, 1) * A(1, 2) - A(0, 2) * A(1, 1))) {}
-  double c00, c11, c22, minors, det;
-};
+/// c₂, the sum of the principal 2×2 minors of the symmetric 3×3 A (upper triangle read).
+double principal_minors(const Mat3& A) noexcept {
+  return (A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2)) + (A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2)) +
+         (A(0, 0) * A(1, 1) - A(0, 1) * A(0, 1));
+}
 
 /// Solves with a symmetric positive definite 3×3 A = LDLᵀ (lower triangle read): no square
 /// roots, backward stable, so a solution loses round-off of A's condition only.
@@ -208,8 +202,8 @@ bool secular_newton(JointBalls& joint, Multipliers& sigma) noexcept {
 namespace detail {
 
 bool secular_by_ldlt(const Mat3& M, const Vec3& z, double r, double scale, Vec3& v, double& sigma) noexcept {
-  const Invariants3 of_m(M);
-  if (!(of_m.det > kDirectEigenvalue * scale * of_m.minors && of_m.det > kDirectDeterminant * scale * scale * scale))
+  const double det = M.determinant();
+  if (!(det > kDirectEigenvalue * scale * principal_minors(M) && det > kDirectDeterminant * scale * scale * scale))
     return false;
   const double eps = std::numeric_limits<double>::epsilon();
   sigma = std::max(0.0, (z.norm() / r - 1.0) / M.trace());

@@ -11,7 +11,8 @@
 /// iterate minimizes the objective on its active manifold, and the objective rises strictly
 /// with every constraint added, so no active set repeats (the cycling guard is the
 /// iteration cap, for round-off). The factorization kept is J = L⁻ᵀQ, R with H = LLᵀ and
-/// Qᵀ L⁻¹ N = [R; 0] (N the active normals), updated by Givens rotations (a Householder reflection to add one beyond 8 variables): O(n²) per change.
+/// Qᵀ L⁻¹ N = [R; 0] (N the active normals), updated by Givens rotations (beyond 8 variables,
+/// one Householder reflection adds a constraint): O(n²) per change.
 /// When a constraint to add depends linearly on the active ones and no active one can be
 /// dropped, the dual is unbounded: the problem is infeasible, and the dependence
 /// coefficients are a Farkas certificate over the conflicting constraints.
