@@ -146,9 +146,9 @@ struct CycleConfig {
   /// A violated ball's cut touches it where the QP's minimum on the ball lies with the other
   /// active rows held (a 1-D secular equation, vfix/problem/ball_boundary.hpp): the next solve
   /// lands on the ball, where cuts at v/‖v‖ (false) approach it over many rounds. Balls of
-  /// dimension 3 only (the dot): a 1-D ball's cut at v/‖v‖ is its boundary, and a disk's ends
-  /// within the tolerance in a round or two and heads straight in where a disk's boundary
-  /// minimum, faster, failed verification more often (docs/cycle.md).
+  /// dimension 3 only (the dot): a 1-D ball's cut at v/‖v‖ is its boundary, and a disk's cuts
+  /// at v/‖v‖ end within the tolerance in a round or two, heading straight in; a disk's
+  /// boundary minimum was faster but failed verification more often (docs/cycle.md).
   bool exact_boundary_cuts = true;
 };
 
