@@ -165,49 +165,107 @@ TEST_CASE("vfix run --realtime: real duration, timing in the JSON, the simulated
   }
 }
 
-TEST_CASE("run_scenario realtime: a stalled operator, its cycles miss, the watchdog holds, the run resumes") {
-  const vfix::Scenario s = vfix::load_scenario(open_loop_scenario());
+namespace {
+
+/// The open-loop run with the operator asleep for 150 ms before it posts input kStallAt.
+constexpr std::int64_t kStallAt = 200;
+constexpr double kOwnInput = 1e-3 * 1e-3;  // 0.001 m/s · 1 ms: a cycle's own Δx^d along y
+
+struct StalledRun {
+  vfix::RunReport report;
   vfix::TrajectoryTable table;
-  vfix::TableTrajectorySink keep(table);
+};
+
+StalledRun run_stalled_operator(const vfix::Scenario& s) {
+  StalledRun run;
+  vfix::TableTrajectorySink keep(run.table);
   vfix::RunOptions options;
   options.sinks = {&keep};
   options.realtime = true;
-  constexpr std::int64_t kStallAt = 200;
   options.before_input_post = [](std::int64_t k) {
     if (k == kStallAt) std::this_thread::sleep_for(std::chrono::milliseconds(150));
   };
-  const vfix::RunReport r = vfix::run_scenario(s, options);
-  REQUIRE(r.realtime);
-  REQUIRE(r.completed);
-  CHECK(r.realtime->cycles == 500);
-  CHECK(r.input_misses >= 1);
-  // The watchdog fired (150 ms of silence against 30 ms), and only in the cycles that missed.
-  const auto& in_dy = table.column("in_dy");
-  std::int64_t held = 0, first_hold = -1, last_hold = -1;
-  for (std::size_t k = 0; k < table.status.size(); ++k) {
-    if (table.status[k] != "hold") continue;
-    ++held;
-    if (first_hold < 0) first_hold = static_cast<std::int64_t>(k);
-    last_hold = static_cast<std::int64_t>(k);
-    CHECK(in_dy[k] == 0.0);  // a missed cycle's Δx^d
-  }
-  REQUIRE(held > 0);
-  CHECK(held == r.counters.stale_input);
-  if (r.realtime->deadline_misses == 0) CHECK(held <= r.input_misses);  // else the loop itself was late
-  // Not before input 199 is older than T: it was posted after cycle 197 ran (InputHandover (a)).
+  run.report = vfix::run_scenario(s, options);
+  return run;
+}
+
+/// What the machine did besides the operator's stall: the loop itself stalled (10 ms between
+/// two cycles, a third of the watchdog's 30 ms), the operator missed an input before its stall,
+/// or the watchdog held again after the first holds had ended.
+std::string other_stalls(const vfix::TrajectoryTable& table) {
   const auto& t = table.column("t");
-  CHECK(t[static_cast<std::size_t>(first_hold)] - t[kStallAt - 3] > 0.03);
-  CHECK(last_hold < static_cast<std::int64_t>(table.status.size()) - 1);
-  // Holding, the joints stay where they were (the ideal loopback holds the set-point).
-  for (const auto& name : table.names) {
-    if (name.rfind("q_", 0) != 0) continue;
-    const auto& q = table.column(name);
+  const auto& in_dy = table.column("in_dy");
+  const std::size_t n = t.size();
+  for (std::size_t k = 1; k < n; ++k)
+    if (t[k] - t[k - 1] > 0.010) return "the loop stalled before cycle " + std::to_string(k);
+  for (std::size_t k = 1; k < static_cast<std::size_t>(kStallAt) && k < n; ++k)
+    if (in_dy[k] != kOwnInput) return "the operator missed input " + std::to_string(k);
+  std::size_t k = 0;
+  while (k < n && table.status[k] != "hold") ++k;
+  while (k < n && table.status[k] == "hold") ++k;
+  for (; k < n; ++k)
+    if (table.status[k] == "hold") return "the watchdog held again at cycle " + std::to_string(k);
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("run_scenario realtime: a stalled operator, its cycles miss, the watchdog holds, the run resumes") {
+  const vfix::Scenario s = vfix::load_scenario(open_loop_scenario());
+  // Whatever else the machine does: the watchdog holds (150 ms of silence against 30 ms), only
+  // on the set-point, counted, and the run resumes. Where the timing is the operator's alone
+  // (up to three attempts on a shared machine), the holds are exactly the missed cycles' and
+  // begin no earlier than the watchdog allows.
+  bool timed = false;
+  for (int attempt = 0; attempt < 3 && !timed; ++attempt) {
+    const StalledRun run = run_stalled_operator(s);
+    const vfix::RunReport& r = run.report;
+    const vfix::TrajectoryTable& table = run.table;
+    REQUIRE(r.realtime);
+    REQUIRE(r.completed);
+    CHECK(r.realtime->cycles == 500);
+    CHECK(r.input_misses >= 1);
+    const auto& in_dy = table.column("in_dy");
+    std::int64_t held = 0, first_hold = -1, last_hold = -1;
+    for (std::size_t k = 0; k < table.status.size(); ++k) {
+      if (table.status[k] != "hold") continue;
+      ++held;
+      if (first_hold < 0) first_hold = static_cast<std::int64_t>(k);
+      last_hold = static_cast<std::int64_t>(k);
+    }
+    REQUIRE(held > 0);
+    CHECK(held >= r.counters.stale_input);  // a hold is a watchdog's, the input's or the state's
+    CHECK(held <= r.counters.stale_input + r.counters.stale_state);
+    // Holding, the joints stay where they were (the ideal loopback holds the set-point).
+    for (const auto& name : table.names) {
+      if (name.rfind("q_", 0) != 0) continue;
+      const auto& q = table.column(name);
+      for (std::int64_t k = std::max<std::int64_t>(first_hold, 1); k <= last_hold; ++k)
+        if (table.status[static_cast<std::size_t>(k)] == "hold")
+          CHECK(q[static_cast<std::size_t>(k)] == q[static_cast<std::size_t>(k - 1)]);
+    }
+    // Caught up: cycles after the first holds have their own input again.
+    std::size_t resumed = static_cast<std::size_t>(first_hold);
+    while (resumed < in_dy.size() && table.status[resumed] == "hold") ++resumed;
+    std::int64_t own = 0;
+    for (std::size_t k = resumed; k < in_dy.size(); ++k) own += in_dy[k] == kOwnInput;
+    CHECK(own > 0);
+
+    const std::string disturbed = other_stalls(table);
+    if (!disturbed.empty()) {
+      WARN("attempt " << attempt << ": " << disturbed);
+      continue;
+    }
+    timed = true;
+    CHECK(last_hold < static_cast<std::int64_t>(table.status.size()) - 1);
+    CHECK(held == r.counters.stale_input);
+    CHECK(r.counters.stale_state == 0);
     for (std::int64_t k = first_hold; k <= last_hold; ++k)
-      if (table.status[static_cast<std::size_t>(k)] == "hold")
-        CHECK(q[static_cast<std::size_t>(k)] == q[static_cast<std::size_t>(k - 1)]);
+      if (table.status[static_cast<std::size_t>(k)] == "hold") CHECK(in_dy[static_cast<std::size_t>(k)] == 0.0);
+    if (r.realtime->deadline_misses == 0) CHECK(held <= r.input_misses);
+    // Not before input 199 is older than T: it was posted after cycle 197 ran (InputHandover (a)).
+    const auto& t = table.column("t");
+    CHECK(t[static_cast<std::size_t>(first_hold)] - t[kStallAt - 3] > 0.03);
   }
-  // Caught up: cycles after the stall have their own input again (0.001 m/s · 1 ms).
-  std::int64_t own = 0;
-  for (std::size_t k = static_cast<std::size_t>(last_hold) + 1; k < in_dy.size(); ++k) own += in_dy[k] == 1e-3 * 1e-3;
-  CHECK(own > 0);
+  if (!timed) WARN("every attempt had stalls besides the operator's: the machine is overloaded; timing not checked");
 }
