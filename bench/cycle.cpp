@@ -1,15 +1,20 @@
 // The full control cycle (FK, Jacobians, fixture rows, solve, verification) timed per cycle,
 // in one table with ratios. Not a test: it prints, it does not judge.
 //
-//   build/release/bench/vfix_bench_cycle [--cycles N] [--nonlinear-cycles N] [--seed S]
+//   build/release/bench/vfix_bench_cycle [--cycles N] [--nonlinear-cycles N] [--seed S] [--chains K]
 //
 // Sections:
 //   1. the retinal robot pivoting about the scleral port inside the eye (port RCM + eye sphere
 //      + joint limits), modes linear (lazy facets), linear (every facet row formed), exact,
 //      nonlinear (NLopt SLSQP), with each mode's worst true residual;
 //   2. time against the facet count (4×4 … 48×48) in linear and exact mode;
-//   3. time against the DOF (3, 6, 7, 12, 20) for the same kind of stack.
+//   3. time against the DOF (3, 6, 7, 12, 20) for the same kind of stack; then 12 and 20 DOF
+//      over several random chains (--chains K: seeds 1…K, default 7), each chain's median and
+//      the median over the chains: a chain's redundant joints drift with round-off, so one
+//      chain's median can sit between a cluster of cycles without cut rounds and one with.
 // Every figure is the median / p99 / p99.9 / max of steady_clock times of CycleSolver::step.
+
+#include <tuple>
 
 #include "cycle_harness.hpp"
 
@@ -19,6 +24,7 @@ int main(int argc, char** argv) {
   const int cycles = arg_int(argc, argv, "--cycles", 20000);
   const int nl_cycles = arg_int(argc, argv, "--nonlinear-cycles", 2000);
   const auto seed = static_cast<std::uint64_t>(arg_int(argc, argv, "--seed", 7));
+  const int chains = arg_int(argc, argv, "--chains", 7);
   const std::string root = VFIX_SOURCE_DIR;
 
   const RetinalTask rt(root);
@@ -85,5 +91,20 @@ int main(int argc, char** argv) {
     const RunResult e = run(t, surgical_stack(g, 12, FixtureForm::linear), exact, cycles / 4);
     print_row(std::string(r.name) + ", exact", e, ex.cycle_us.median, "of 6-DOF exact");
   }
+  for (int dof : {12, 20})
+    for (const auto& [name, config, reference] :
+         {std::tuple{"linear", &linear, lin.cycle_us.median}, std::tuple{"exact", &exact, ex.cycle_us.median}}) {
+      std::vector<double> medians;
+      std::printf("%d DOF, %s, chains 1-%d:", dof, name, chains);
+      for (int c = 1; c <= chains; ++c) {
+        const RobotModel chain = random_chain(dof, static_cast<std::uint64_t>(c));
+        const Task t = make_task(chain, VecX::Constant(dof, 0.1));
+        const RunResult e = run(t, surgical_stack(eye_geometry(t), 12, FixtureForm::linear), *config, cycles / 4);
+        medians.push_back(e.cycle_us.median);
+        std::printf(" %.2f", e.cycle_us.median);
+      }
+      const double over_chains = stats_of(medians).median;
+      std::printf("  median %.2f µs, %.2fx of 6-DOF %s\n", over_chains, over_chains / reference, name);
+    }
   return 0;
 }
