@@ -150,7 +150,9 @@ TEST_CASE("realtime loop: inputs arrive with their post times, the watchdog hold
       continue;
     }
     counted = true;
-    CHECK(moved >= 10);  // 130 ms of fresh inputs, a cycle at least every 10 ms
+    // 130 ms of fresh inputs (posts, then the watchdog's 30 ms), a cycle at least every
+    // longest_gap: half of the cycles that leaves (65 at 1 kHz).
+    CHECK(moved >= 0.5 * 0.13 / std::max(longest_gap, kPeriod));
     CHECK(after >= 50);  // 250 cycles, none before its nominal start
   }
   if (!counted) WARN("every attempt had a thread stall: the machine is overloaded; the counts not checked");
