@@ -2,6 +2,7 @@
 #include "cut_loop.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace vfix::detail {
 
@@ -16,6 +17,8 @@ constexpr int kBoundaryCutMinDim = 3;
 /// A ball this far outside (‖v‖/r − 1) was reached by a step long enough to have run into
 /// bounds that its boundary minimum leaves: its boundary solve releases them first.
 constexpr double kLongStepExcess = 1.0;
+/// Largest angle [rad] between a disk's active cut and v at which a guard cut is placed.
+constexpr double kGuardTurn = 0.1;
 
 /// The active bounds of a solve as a number (0: none): equal numbers, the same bounds.
 std::uint64_t bounds_signature(const QpResult& r) noexcept {
@@ -35,7 +38,8 @@ CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& con
       config_(&config),
       ball_(dof),
       excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf),
-      cut_bounds_(static_cast<std::size_t>(rows.blocks().block_count()), 0) {
+      cut_bounds_(static_cast<std::size_t>(rows.blocks().block_count()), 0),
+      guarded_(static_cast<std::size_t>(rows.blocks().block_count()), 0) {
   warm_.reserve(static_cast<std::size_t>(max_rows + 2 * dof));
 }
 
@@ -45,6 +49,7 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   hessian_ = Hessian::unknown;  // H is the same in every round of this run: factorized once
   std::fill(excess_.begin(), excess_.end(), kInf);
   std::fill(cut_bounds_.begin(), cut_bounds_.end(), 0);
+  std::fill(guarded_.begin(), guarded_.end(), std::uint8_t{0});
   warm_.clear();
   if (use_memory && config_->warm_start) rows_->add_remembered(pb, warm_);
   if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
@@ -102,9 +107,43 @@ bool CutLoop::factorized() noexcept {
   return hessian_ == Hessian::factorized;
 }
 
+bool CutLoop::guard_cut(int b, const Vec3& v, Vec3& dir) noexcept {
+  // Cuts at v/‖v‖ beside an active cut d of the same disk meet it at half their angle from it,
+  // so each round halves the angle: from 0.04 rad to within the tolerance takes five rounds.
+  // The two tangents at ±δ meet at 1/cos(δ/2) ≈ 1 + δ²/8 of the radius: δ = 2√τ keeps that
+  // corner within r(1 + τ/2).
+  std::uint8_t& used = guarded_[static_cast<std::size_t>(b)];
+  const double delta = 2.0 * std::sqrt(config_->exact_tolerance);
+  if (used || !(delta > 0.0) || rows_->blocks().plan_of(b).recovering) return false;
+  const QpResult& r = solver_->result();
+  const Vec3* d = nullptr;
+  double largest = 0.0;
+  for (std::size_t i = 0; i < r.active.size(); ++i) {
+    const ActiveConstraint& a = r.active[i];
+    if (a.kind != ConstraintKind::inequality) continue;
+    const RowTag& t = rows_->tag(a.index);
+    const double mu = r.multipliers[static_cast<Eigen::Index>(i)];
+    if (t.block == b && t.kind == RowKind::outer && t.facet < 0 && mu > largest) {
+      largest = mu;
+      d = &t.dir;
+    }
+  }
+  if (d == nullptr) return false;
+  const double turn = std::atan2((*d)[0] * v[1] - (*d)[1] * v[0], (*d)[0] * v[0] + (*d)[1] * v[1]);
+  // Within δ, v/‖v‖ is as near; beyond kGuardTurn the step has slid far along d, and the
+  // minimum need not lie near it.
+  if (!(std::abs(turn) > delta && std::abs(turn) <= kGuardTurn)) return false;
+  const double c = std::cos(delta), s = std::copysign(std::sin(delta), turn);
+  dir = Vec3(c * (*d)[0] - s * (*d)[1], s * (*d)[0] + c * (*d)[1], 0.0);
+  used = 1;
+  return true;
+}
+
 bool CutLoop::choose(int b, const Vec3& v, Vec3& dir) noexcept {
   const ConstraintBlock& blk = rows_->blocks().block(b);
-  if (!config_->exact_boundary_cuts || !pb_ || blk.dim < kBoundaryCutMinDim) return false;
+  if (!config_->exact_boundary_cuts || !pb_) return false;
+  if (blk.dim == 2) return guard_cut(b, v, dir);
+  if (blk.dim < kBoundaryCutMinDim) return false;
   // A boundary cut that did not bring the ball's excess down tenfold (its active set was not
   // the one held) gives way to cuts at v/‖v‖, which always progress, until the solve's
   // active bounds change: a point from the new ones is another guess, not the same again.

@@ -28,6 +28,9 @@ class CutLoop final : private CutDirection {
   /// A ball's cut at the QP's minimum on it, the last solve's other active rows held
   /// (CycleConfig::exact_boundary_cuts).
   bool choose(int b, const Vec3& v, Vec3& dir) noexcept override;
+  /// A disk's cut beside its active cut, turned toward v by the angle whose corner with it
+  /// lies within the cut tolerance; once per block and run.
+  bool guard_cut(int b, const Vec3& v, Vec3& dir) noexcept;
   /// Holds the last solve's active rows in ball_ but the cuts of `ball` (w: their Σ λⱼdⱼ)
   /// and, unless hold_bounds, the active bounds (released with their multipliers).
   void hold_active(int ball, Vec3& w, bool hold_bounds) noexcept;
@@ -45,6 +48,7 @@ class CutLoop final : private CutDirection {
   Hessian hessian_ = Hessian::unknown;
   std::vector<double> excess_;             // per block: ‖v‖/r − 1 at its last boundary cut of this run
   std::vector<std::uint64_t> cut_bounds_;  // per block: the solve's active bounds at that cut (bounds_signature)
+  std::vector<std::uint8_t> guarded_;      // per block: a guard cut was placed in this run
 };
 
 }  // namespace vfix::detail

@@ -143,12 +143,15 @@ struct CycleConfig {
   /// 0: the hard bound only [-].
   double limit_zone = 0.05;
   // ---- exact cut loop (problem layer); see docs/cycle.md ----
-  /// A violated ball's cut touches it where the QP's minimum on the ball lies with the other
-  /// active rows held (a 1-D secular equation, vfix/problem/ball_boundary.hpp): the next solve
-  /// lands on the ball, where cuts at v/‖v‖ (false) approach it over many rounds. Balls of
-  /// dimension 3 only (the dot): a 1-D ball's cut at v/‖v‖ is its boundary, and a disk's cuts
-  /// at v/‖v‖ end within the tolerance in a round or two, heading straight in; a disk's
-  /// boundary minimum was faster but failed verification more often (docs/cycle.md).
+  /// Cuts placed where they end the loop soonest (false: every cut at v/‖v‖, which approach
+  /// the ball over many rounds). A violated 3-D ball (the dot) is cut where the QP's minimum
+  /// on it lies with the other active rows held (a 1-D secular equation,
+  /// vfix/problem/ball_boundary.hpp): the next solve lands on the ball. A disk (the port RCM,
+  /// a line) whose step slid along its active cut d gets a guard cut, the tangent 2√τ from d
+  /// toward v (τ = exact_tolerance), whose corner with d lies within the tolerance; cuts at
+  /// v/‖v‖ only halve their angle to d each round. A disk's boundary minimum was faster
+  /// still but failed verification more often (docs/cycle.md). A 1-D ball's cut at v/‖v‖ is
+  /// its boundary.
   bool exact_boundary_cuts = true;
 };
 
