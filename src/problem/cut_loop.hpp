@@ -25,8 +25,8 @@ class CutLoop final : private CutDirection {
   LoopOutcome run(QpProblem& pb, bool use_memory, SolveLog& log, CycleResult& result) noexcept;
 
  private:
-  /// A ball's cut at the QP's minimum on it, the last solve's other active rows held
-  /// (CycleConfig::exact_boundary_cuts).
+  /// Where a violated ball's cut goes (CycleConfig::exact_boundary_cuts): a 3-D ball's at the
+  /// QP's minimum on it, the last solve's other active rows held; a disk's as guard_cut says.
   bool choose(int b, const Vec3& v, Vec3& dir) noexcept override;
   /// A disk's cut beside its active cut, turned toward v by the angle whose corner with it
   /// lies within the cut tolerance; once per block and run.
