@@ -13,7 +13,8 @@
 //      vessel under 150 µm RMS tremor against the approach and pivot phases of the same run;
 //   4. the hold in the harness: the stack of section 1 and a dot (ε = 5 µm) at the start tip,
 //      the hand's 150 µm RMS tremor pushing on it, exact mode with and without the boundary
-//      cuts (CycleConfig::exact_boundary_cuts), against the pivoting task without the dot.
+//      cuts (CycleConfig::exact_boundary_cuts) and with every bound from the first solve
+//      (CycleConfig::lazy_bounds false), against the pivoting task without the dot.
 // Every figure is the median / p99 / p99.9 / max of steady_clock times of CycleSolver::step
 // (section 3: of the controller's cycle, as `vfix run` reports it).
 
@@ -120,15 +121,22 @@ void hold_section(const Task& task, const Geometry& geo, const CycleConfig& exac
   print_header("4. the hold: port + eye + a 5 µm dot at the start tip, 150 µm RMS tremor on it, exact");
   const RunResult pivot = run(task, surgical_stack(geo, 12, FixtureForm::linear), exact, cycles);
   print_row("pivot (no dot)", pivot, pivot.cycle_us.median, "of pivot");
-  for (bool boundary : {true, false}) {
+  struct Variant {
+    const char* name;
+    bool boundary_cuts, lazy_bounds;
+  };
+  for (const Variant& v :
+       {Variant{"hold, boundary cuts", true, true}, Variant{"hold, bounds from the start", true, false},
+        Variant{"hold, cuts at v/|v|", false, true}}) {
     CycleConfig c = exact;
-    c.exact_boundary_cuts = boundary;
+    c.exact_boundary_cuts = v.boundary_cuts;
+    c.lazy_bounds = v.lazy_bounds;
     auto f = surgical_stack(geo, 12, FixtureForm::linear);
     FixtureOptions o;
     o.label = "dot";
     f.push_back(std::make_unique<DotFixture>(task.tip0, 5e-6, o));
     const RunResult r = run(task, std::move(f), c, cycles, tremor_about(task, 1.5e-4, c.dt));
-    print_row(boundary ? "hold, boundary cuts" : "hold, cuts at v/|v|", r, pivot.cycle_us.median, "of pivot");
+    print_row(v.name, r, pivot.cycle_us.median, "of pivot");
     std::printf("%-34s %8s QP iterations per cycle (mean) %.2f, p99 / pivot %.2fx\n", "", "", r.mean_iterations,
                 r.cycle_us.p99 / pivot.cycle_us.median);
   }

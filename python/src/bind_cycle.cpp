@@ -204,6 +204,8 @@ void bind_config(py::module_& m) {
       .real("limit_zone", &CycleConfig::limit_zone, "velocity-damper zone before each limit, fraction of the range")
       .boolean("exact_boundary_cuts", &CycleConfig::exact_boundary_cuts,
                "exact mode: a violated ball's cut where the QP's minimum on the ball lies (False: at v/|v|)")
+      .boolean("lazy_bounds", &CycleConfig::lazy_bounds,
+               "exact mode, warm from a ball's cut: bounds added once no row is violated (False: from the start)")
       .finish();
 }
 

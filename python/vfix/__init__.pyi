@@ -216,6 +216,7 @@ class CycleConfig:
     singular_damping: float
     limit_zone: float
     exact_boundary_cuts: bool
+    lazy_bounds: bool
     def __init__(self, **fields: Any) -> None: ...
 
 class ToolState:

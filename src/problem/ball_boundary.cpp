@@ -206,14 +206,21 @@ bool secular_by_ldlt(const Mat3& M, const Vec3& z, double r, double scale, Vec3&
   if (!(det > kDirectEigenvalue * scale * principal_minors(M) && det > kDirectDeterminant * scale * scale * scale))
     return false;
   const double eps = std::numeric_limits<double>::epsilon();
-  sigma = std::max(0.0, (z.norm() / r - 1.0) / M.trace());
+  const double lower = std::max(0.0, (z.norm() / r - 1.0) / M.trace());
+  const bool hinted = std::isfinite(sigma) && sigma > lower;
+  sigma = hinted ? sigma : lower;
   for (int it = 0; it < kMaxNewton; ++it) {
     const Ldlt3 A(Mat3::Identity() + sigma * M);
     v = A.solve(z);
     const double s = v.squaredNorm(), nv = std::sqrt(s);
-    if (nv - r <= kRootUlps * eps * r) break;
+    const bool right_of_root = hinted && it == 0 && nv < r * (1.0 - kRootUlps * eps);
+    if (!right_of_root && nv - r <= kRootUlps * eps * r) break;
     const double pull = v.dot(A.solve(M * v));  // vᵀ(I + σM)⁻¹Mv = −½ d‖v‖²/dσ
     const double step = (nv / r - 1.0) * s / pull;
+    if (right_of_root && std::isfinite(step)) {
+      sigma = std::max(lower, sigma + step);
+      continue;
+    }
     if (!(step > 0.0) || !std::isfinite(step)) return false;
     sigma += step;
     if (!(step > eps * sigma)) break;
@@ -391,7 +398,7 @@ bool BallBoundary::boundary_point(const Matrix3X& B, int k, const Vec3& v, const
     z3[i] = v[i] + Mw + push[i];
   }
   if (!(z3.norm() > r)) return false;
-  double sigma = 0.0;
+  double sigma = sigma_[0];
   if (k == 3 && detail::secular_by_ldlt(M3, z3, r, scale_.head(k).sum(), v_star, sigma)) {
     sigma_[0] = sigma;
     return true;

@@ -39,7 +39,9 @@ CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& con
       ball_(dof),
       excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf),
       cut_bounds_(static_cast<std::size_t>(rows.blocks().block_count()), 0),
-      guarded_(static_cast<std::size_t>(rows.blocks().block_count()), 0) {
+      guarded_(static_cast<std::size_t>(rows.blocks().block_count()), 0),
+      lower_(VecX::Zero(dof)),
+      upper_(VecX::Zero(dof)) {
   warm_.reserve(static_cast<std::size_t>(max_rows + 2 * dof));
 }
 
@@ -53,21 +55,52 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   warm_.clear();
   if (use_memory && config_->warm_start) rows_->add_remembered(pb, warm_);
   if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
+  // A ball's remembered cut is last cycle's tangent: a step pushed in a new direction slides
+  // along it into bounds that the step onto this cycle's boundary point leaves, and the
+  // resume drops them one by one. So the rounds go without the bounds not remembered until
+  // no row is violated; the dual method then adds those still violated, and the result is
+  // the bounded problem's.
+  relaxed_ = config_->max_rounds > 0 && remembers_boundary_cut();
+  if (relaxed_) relax_bounds(pb);
+  const LoopOutcome outcome = rounds(pb, log, result);
+  if (relaxed_) restore_bounds(pb);
+  return outcome;
+}
+
+LoopOutcome CutLoop::rounds(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept {
   auto t0 = Clock::now();
   const QpResult* r = warm_.empty() ? &solver_->solve(pb) : &solver_->solve(pb, warm_);
   log.record(*r, t0);
   for (int round = 0;; ++round) {
+    if (relaxed_ && r->status != QpStatus::solved) {
+      // Statuses and conflicts are the bounded problem's: solve it as it is.
+      restore_bounds(pb);
+      t0 = Clock::now();
+      r = &solver_->solve(pb, warm_, true);
+      log.record(*r, t0);
+    }
     if (r->status == QpStatus::infeasible) return LoopOutcome::infeasible;
     if (r->status != QpStatus::solved) return LoopOutcome::failure;
     const int added = rows_->separate(pb, r->x, this);
-    if (added < 0) return LoopOutcome::rows_exhausted;
-    if (added == 0) return LoopOutcome::solved;
+    if (added < 0) {
+      // No room for more rows: the step still ends in the box.
+      if (relaxed_ && restore_bounds(pb) == BoundsAt::x_beyond) resume(pb, log, result);
+      return LoopOutcome::rows_exhausted;
+    }
+    if (added == 0 && (!relaxed_ || restore_bounds(pb) == BoundsAt::x_within)) return LoopOutcome::solved;
     if (round >= config_->max_rounds) return LoopOutcome::rows_exhausted;
-    t0 = Clock::now();
-    r = &solver_->resume(pb);
-    log.record(*r, t0);
-    ++result.rounds;
+    // The last resume the budget allows has every bound in, so the step ends in the box.
+    if (relaxed_ && round + 1 >= config_->max_rounds) restore_bounds(pb);
+    r = &resume(pb, log, result);
   }
+}
+
+const QpResult& CutLoop::resume(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept {
+  const auto t0 = Clock::now();
+  const QpResult& r = solver_->resume(pb);
+  log.record(r, t0);
+  ++result.rounds;
+  return r;
 }
 
 void CutLoop::hold_active(int ball, Vec3& w, bool hold_bounds) noexcept {
@@ -95,6 +128,44 @@ void CutLoop::hold_active(int ball, Vec3& w, bool hold_bounds) noexcept {
         ball_.hold(pb_->A.row(a.index));
     }
   }
+}
+
+bool CutLoop::remembers_boundary_cut() const noexcept {
+  if (!config_->lazy_bounds) return false;
+  // A recovering block moves toward its set as far as the bounds let it: they shape its step.
+  for (int b : rows_->blocks().hard())
+    if (rows_->blocks().plan_of(b).recovering) return false;
+  for (const ActiveConstraint& a : warm_) {
+    if (a.kind != ConstraintKind::inequality) continue;
+    const RowTag& t = rows_->tag(a.index);
+    if (t.kind == RowKind::outer && t.facet < 0 && rows_->blocks().block(t.block).dim >= kBoundaryCutMinDim)
+      return true;
+  }
+  return false;
+}
+
+void CutLoop::relax_bounds(QpProblem& pb) noexcept {
+  const int n = pb.n;
+  lower_.head(n) = pb.lb.head(n);
+  upper_.head(n) = pb.ub.head(n);
+  pb.lb.head(n).setConstant(-kInf);
+  pb.ub.head(n).setConstant(kInf);
+  for (const ActiveConstraint& a : warm_) {
+    if (a.kind == ConstraintKind::lower_bound) pb.lb[a.index] = lower_[a.index];
+    if (a.kind == ConstraintKind::upper_bound) pb.ub[a.index] = upper_[a.index];
+  }
+}
+
+CutLoop::BoundsAt CutLoop::restore_bounds(QpProblem& pb) noexcept {
+  const int n = pb.n;
+  pb.lb.head(n) = lower_.head(n);
+  pb.ub.head(n) = upper_.head(n);
+  relaxed_ = false;
+  const VecX& x = solver_->result().x;
+  const double tolerance = solver_->settings().feasibility_tolerance;
+  for (int k = 0; k < n && k < x.size(); ++k)
+    if (x[k] < lower_[k] - tolerance || x[k] > upper_[k] + tolerance) return BoundsAt::x_beyond;
+  return BoundsAt::x_within;
 }
 
 bool CutLoop::factorized() noexcept {

@@ -21,7 +21,7 @@ class CutLoop final : private CutDirection {
   /// Solves `pb` (objective and bounds loaded) with the rows its blocks need: from the
   /// previous cycle's active rows when use_memory (and CycleConfig::warm_start), then the
   /// most violated row of each block appended until none is violated. ++result.rounds per
-  /// resume. The solver's result holds the last solve.
+  /// resume. The solver's result holds the last solve; pb's bounds are as they came.
   LoopOutcome run(QpProblem& pb, bool use_memory, SolveLog& log, CycleResult& result) noexcept;
 
  private:
@@ -36,6 +36,17 @@ class CutLoop final : private CutDirection {
   void hold_active(int ball, Vec3& w, bool hold_bounds) noexcept;
   /// H factorized in ball_ (once per run); false when it is not positive definite.
   bool factorized() noexcept;
+  /// The solves and separations of run(), from the first solve on.
+  LoopOutcome rounds(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept;
+  /// The solver resumed with the rows appended (++result.rounds).
+  const QpResult& resume(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept;
+  /// Whether the warm-start set holds a cut placed at a ball's boundary point.
+  bool remembers_boundary_cut() const noexcept;
+  /// Lifts the bounds that are not in the warm-start set (kept in lower_, upper_).
+  void relax_bounds(QpProblem& pb) noexcept;
+  enum class BoundsAt { x_within, x_beyond };
+  /// Puts them back; where the last solve's x lies with respect to them.
+  BoundsAt restore_bounds(QpProblem& pb) noexcept;
 
   enum class Hessian { unknown, factorized, failed };
 
@@ -49,6 +60,8 @@ class CutLoop final : private CutDirection {
   std::vector<double> excess_;             // per block: ‖v‖/r − 1 at its last boundary cut of this run
   std::vector<std::uint64_t> cut_bounds_;  // per block: the solve's active bounds at that cut (bounds_signature)
   std::vector<std::uint8_t> guarded_;      // per block: a guard cut was placed in this run
+  VecX lower_, upper_;                     // the bounds lifted by relax_bounds
+  bool relaxed_ = false;                   // they are lifted
 };
 
 }  // namespace vfix::detail

@@ -340,4 +340,14 @@ inline std::vector<std::unique_ptr<Fixture>> list(std::unique_ptr<Fixture> a, st
   return v;
 }
 
+/// The hold of the exact-mode tests: a dot of radius `dot` at the tool's tip and a port RCM
+/// of radius `port` 1 cm up its shaft, solved with `cfg`.
+inline CycleSolver dot_and_port_solver(const RobotModel& robot, const ToolState& s, const CycleConfig& cfg, double dot,
+                                       double port) {
+  return CycleSolver(
+      robot,
+      list(std::make_unique<DotFixture>(s.tip, dot), std::make_unique<PortRcmFixture>(s.tip - 0.01 * s.axis, port)),
+      cfg);
+}
+
 }  // namespace vfix::ptest

@@ -206,7 +206,7 @@ double secular_root(const Mat3& M, const Vec3& z, double r) {
 
 }  // namespace
 
-TEST_CASE("The secular equation by LDLᵀ solves: the eigenbasis's root, or declined near singular",
+TEST_CASE("The secular equation by LDLᵀ solves: the eigenbasis's root from any start, or declined near singular",
           "[problem][ball_boundary]") {
   std::mt19937_64 rng(vfix::test::seed() + 73);
   std::normal_distribution<double> N(0.0, 1.0);
@@ -227,6 +227,15 @@ TEST_CASE("The secular equation by LDLᵀ solves: the eigenbasis's root, or decl
     CHECK(std::abs(v.norm() - r) <= 1e-12 * r);
     const Vec3 expected = (Mat3::Identity() + root * M).ldlt().solve(z);
     CHECK((v - expected).norm() <= 1e-9 * r);
+    // Started from either side of the root (a hint), the same root.
+    for (double hint : {0.3, 0.999, 1.0, 1.001, 2.0, 1e3}) {
+      Vec3 v_hinted;
+      double sigma_hinted = hint * root;
+      INFO("hint " << hint << " of the root");
+      REQUIRE(detail::secular_by_ldlt(M, z, r, M.trace(), v_hinted, sigma_hinted));
+      CHECK(std::abs(sigma_hinted - root) <= 1e-9 * root);
+      CHECK(std::abs(v_hinted.norm() - r) <= 1e-12 * r);
+    }
   }
   // Declined: an eigenvalue below 10⁻⁴ of the scale, or M of rank 2; and a pair that passes.
   const Vec3 z(3.0, -2.0, 1.0);

@@ -21,10 +21,7 @@ CycleSolver hold_solver(const RobotModel& robot, const ToolState& s, bool bounda
   CycleConfig cfg;
   cfg.mode = SolveMode::exact;
   cfg.exact_boundary_cuts = boundary_cuts;
-  std::vector<std::unique_ptr<Fixture>> f;
-  f.push_back(std::make_unique<DotFixture>(s.tip, kEpsilon));
-  f.push_back(std::make_unique<PortRcmFixture>(s.tip - 0.01 * s.axis, 1e-5));
-  return CycleSolver(robot, std::move(f), cfg);
+  return dot_and_port_solver(robot, s, cfg, kEpsilon, 1e-5);
 }
 
 }  // namespace
@@ -64,8 +61,11 @@ TEST_CASE("exact mode holds a dot under tremor in few rounds with boundary cuts"
   INFO("rounds per cycle: boundary " << mean_boundary << ", v/|v| " << mean_kelley << "; worst tip gap "
                                      << worst_tip_gap);
   // The dot cut at its boundary point with the port's cut held, the port at v/‖v‖: about two
-  // rounds (1.89–1.93 over seeds 0–3), where the tangent cuts converge linearly.
-  CHECK(mean_boundary <= 2.2);
+  // rounds, where the tangent cuts converge linearly. The rounds leave out the increment
+  // limits not active last cycle, and here most cycles end at one: a third round adds it and
+  // cuts again (2.83–2.92 over seeds 0–3; 1.89–1.93 with the limits in from the start, at
+  // 1.5 times the QP iterations).
+  CHECK(mean_boundary <= 3.2);
   CHECK(mean_kelley >= 4.0 * mean_boundary);
   // Cuts at v/‖v‖ stop at ‖v‖ ≤ r(1 + τ): a cut θ off the optimum lets v slide ≈ θr along it
   // with ‖v‖ = r/cos θ: the tips may differ by r·√(2τ) per ball, the port's reaching the tip

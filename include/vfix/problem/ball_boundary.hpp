@@ -36,7 +36,10 @@ namespace detail {
 /// v = (I + σM)⁻¹z with ‖v‖ = r by Newton on 1/‖v(σ)‖ − 1/r, each step solving with I + σM
 /// by its LDLᵀ: no eigen-decomposition of M. The start σ₀ = (‖z‖/r − 1)/trace M is left of
 /// the root (trace M ≥ λ_max gives ‖v(σ₀)‖ ≥ ‖z‖/(1 + σ₀λ_max) ≥ r), so the steps increase
-/// monotonically to it as from σ = 0, one or two fewer. M symmetric positive semidefinite,
+/// monotonically to it as from σ = 0, one or two fewer. sigma in: a start, taken when it is
+/// finite and above σ₀ (the last boundary point's root: the hold's next one lies near it);
+/// from right of the root, concavity puts the first Newton step left of it (kept ≥ σ₀), and
+/// the steps rise from there. sigma out: the root. M symmetric positive semidefinite,
 /// ‖z‖ > r > 0; scale bounds M's eigenvalues (BallBoundary passes trace(BH⁻¹Bᵀ) of the ball
 /// before the held rows). false: M too near singular (λ_min below 10⁻⁴·scale by the bound
 /// det M/c₂, c₂ the sum of its principal 2×2 minors, or det M below 10⁻¹⁰·scale³), a step

@@ -153,6 +153,12 @@ struct CycleConfig {
   /// still but failed verification more often (docs/cycle.md). A 1-D ball's cut at v/‖v‖ is
   /// its boundary.
   bool exact_boundary_cuts = true;
+  /// When the warm start holds a 3-D ball's cut, the rounds leave out the bounds it does not
+  /// hold until no row is violated, then add those still violated (same result: the bounded
+  /// problem's). Last cycle's cut is stale under a push in a new direction: the step slides
+  /// along it into increment limits that the step onto the ball leaves, and each costs the
+  /// resume a drop (docs/cycle.md). false: every bound in from the first solve.
+  bool lazy_bounds = true;
 };
 
 /// `config` without the joint terms (regularization, singular_threshold and limit_zone 0): the
