@@ -214,7 +214,7 @@ bool secular_by_ldlt(const Mat3& M, const Vec3& z, double r, double scale, Vec3&
     v = A.solve(z);
     const double s = v.squaredNorm(), nv = std::sqrt(s);
     const bool right_of_root = hinted && it == 0 && nv < r * (1.0 - kRootUlps * eps);
-    if (!right_of_root && nv - r <= kRootUlps * eps * r) break;
+    if (!right_of_root && nv - r <= kRootUlps * eps * r) return std::abs(nv - r) <= kDirectRoot * r;  // v at σ
     const double pull = v.dot(A.solve(M * v));  // vᵀ(I + σM)⁻¹Mv = −½ d‖v‖²/dσ
     const double step = (nv / r - 1.0) * s / pull;
     if (right_of_root && std::isfinite(step)) {

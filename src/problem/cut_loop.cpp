@@ -40,6 +40,7 @@ CutLoop::CutLoop(RowGenerator& rows, ActiveSetQp& solver, const CycleConfig& con
       excess_(static_cast<std::size_t>(rows.blocks().block_count()), kInf),
       cut_bounds_(static_cast<std::size_t>(rows.blocks().block_count()), 0),
       guarded_(static_cast<std::size_t>(rows.blocks().block_count()), 0),
+      stale_(static_cast<std::size_t>(rows.blocks().block_count()), 0),
       lower_(VecX::Zero(dof)),
       upper_(VecX::Zero(dof)) {
   warm_.reserve(static_cast<std::size_t>(max_rows + 2 * dof));
@@ -52,18 +53,25 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   std::fill(excess_.begin(), excess_.end(), kInf);
   std::fill(cut_bounds_.begin(), cut_bounds_.end(), 0);
   std::fill(guarded_.begin(), guarded_.end(), std::uint8_t{0});
-  warm_.clear();
-  if (use_memory && config_->warm_start) rows_->add_remembered(pb, warm_);
-  if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
   // A ball's remembered cut is last cycle's tangent: a step pushed in a new direction slides
   // along it into bounds that the step onto this cycle's boundary point leaves, and the
   // resume drops them one by one. So the rounds go without the bounds not remembered until
   // no row is violated; the dual method then adds those still violated, and the result is
-  // the bounded problem's.
-  relaxed_ = config_->max_rounds > 0 && remembers_boundary_cut();
+  // the bounded problem's. With boundary cuts, a ball whose remembered cut was stale in the
+  // last run starts without it: its boundary point comes as well from the solve without the
+  // cut, and the resume need not drop it (cuts at v/‖v‖ build on the old ones).
+  warm_.clear();
+  const bool lift = lifts_bounds();
+  std::span<const std::uint8_t> stale;
+  if (lift && config_->exact_boundary_cuts) stale = stale_;
+  int left_out = 0;
+  if (use_memory && config_->warm_start) left_out = rows_->add_remembered(pb, warm_, stale);
+  if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
+  relaxed_ = lift && (left_out > 0 || remembers_ball_cut());
   if (relaxed_) relax_bounds(pb);
   const LoopOutcome outcome = rounds(pb, log, result);
   if (relaxed_) restore_bounds(pb);
+  judge_remembered_cuts(outcome == LoopOutcome::solved);
   return outcome;
 }
 
@@ -130,11 +138,15 @@ void CutLoop::hold_active(int ball, Vec3& w, bool hold_bounds) noexcept {
   }
 }
 
-bool CutLoop::remembers_boundary_cut() const noexcept {
-  if (!config_->lazy_bounds) return false;
+bool CutLoop::lifts_bounds() const noexcept {
+  if (!config_->lazy_bounds || config_->max_rounds < 1) return false;
   // A recovering block moves toward its set as far as the bounds let it: they shape its step.
   for (int b : rows_->blocks().hard())
     if (rows_->blocks().plan_of(b).recovering) return false;
+  return true;
+}
+
+bool CutLoop::remembers_ball_cut() const noexcept {
   for (const ActiveConstraint& a : warm_) {
     if (a.kind != ConstraintKind::inequality) continue;
     const RowTag& t = rows_->tag(a.index);
@@ -142,6 +154,21 @@ bool CutLoop::remembers_boundary_cut() const noexcept {
       return true;
   }
   return false;
+}
+
+void CutLoop::judge_remembered_cuts(bool solved) noexcept {
+  // The remembered cut d alone would have ended the run within the tolerance when the step
+  // slid along it by less than √(2τ) rad from the minimum: ‖v‖ ≈ r/cos θ ≤ r(1 + τ).
+  std::fill(stale_.begin(), stale_.end(), std::uint8_t{0});
+  if (!solved) return;
+  const double cos_limit = std::cos(std::sqrt(2.0 * config_->exact_tolerance));
+  const VecX& x = solver_->result().x;
+  for (const RowTag& t : rows_->remembered()) {
+    if (t.kind != RowKind::outer || t.facet >= 0 || t.block < 0) continue;
+    if (rows_->blocks().block(t.block).dim < kBoundaryCutMinDim) continue;
+    const Vec3 v = rows_->blocks().value(t.block, x);
+    stale_[static_cast<std::size_t>(t.block)] = t.dir.dot(v) < cos_limit * v.norm();
+  }
 }
 
 void CutLoop::relax_bounds(QpProblem& pb) noexcept {

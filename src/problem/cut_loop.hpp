@@ -40,8 +40,14 @@ class CutLoop final : private CutDirection {
   LoopOutcome rounds(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept;
   /// The solver resumed with the rows appended (++result.rounds).
   const QpResult& resume(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept;
-  /// Whether the warm-start set holds a cut placed at a ball's boundary point.
-  bool remembers_boundary_cut() const noexcept;
+  /// Whether this run may leave bounds out of its first rounds: CycleConfig::lazy_bounds, a
+  /// round to add them in, and no recovering block.
+  bool lifts_bounds() const noexcept;
+  /// Whether the warm-start set holds a 3-D ball's cut.
+  bool remembers_ball_cut() const noexcept;
+  /// stale_ from the run's last solve: whether each 3-D ball's remembered cut, kept or left
+  /// out, lies too far from where its value ended (none when the run did not end solved).
+  void judge_remembered_cuts(bool solved) noexcept;
   /// Lifts the bounds that are not in the warm-start set (kept in lower_, upper_).
   void relax_bounds(QpProblem& pb) noexcept;
   enum class BoundsAt { x_within, x_beyond };
@@ -60,6 +66,7 @@ class CutLoop final : private CutDirection {
   std::vector<double> excess_;             // per block: ‖v‖/r − 1 at its last boundary cut of this run
   std::vector<std::uint64_t> cut_bounds_;  // per block: the solve's active bounds at that cut (bounds_signature)
   std::vector<std::uint8_t> guarded_;      // per block: a guard cut was placed in this run
+  std::vector<std::uint8_t> stale_;        // per block: its remembered cut was stale in the last run
   VecX lower_, upper_;                     // the bounds lifted by relax_bounds
   bool relaxed_ = false;                   // they are lifted
 };

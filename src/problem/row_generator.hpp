@@ -3,6 +3,7 @@
 // solve), writing a row, separation (the most violated row of each block), all rows up front,
 // and the warm-start memory of the previous cycle's active rows (private to the problem layer).
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "block_plan.hpp"
@@ -51,8 +52,11 @@ class RowGenerator {
   /// Starts a solve: no rows in `pb`, no row of any block claimed.
   void begin(QpProblem& pb) noexcept;
   /// The previous cycle's active rows, rebuilt on this cycle's plan, into `pb`; `warm` gets
-  /// them and the remembered active bounds.
-  void add_remembered(QpProblem& pb, std::vector<ActiveConstraint>& warm) noexcept;
+  /// them and the remembered active bounds. The cuts of the blocks flagged in `cuts_left_out`
+  /// (one flag per block, or empty) are left to separation.
+  /// @return the remembered cuts left out
+  int add_remembered(QpProblem& pb, std::vector<ActiveConstraint>& warm,
+                     std::span<const std::uint8_t> cuts_left_out = {}) noexcept;
   /// Every row of every hard block (the full polyhedral QP); false when out of rows.
   bool add_all(QpProblem& pb) noexcept;
   /// For each hard block, the most violated of its rows not yet in `pb` at x is appended (a
@@ -65,6 +69,8 @@ class RowGenerator {
   int fixture_of_row(int row) const noexcept;
   /// Some remembered row (for the next cycle's warm start) belongs to fixture f.
   bool remembers_fixture(int f) const noexcept;
+  /// The rows remembered for the warm start (the last remember()).
+  std::span<const RowTag> remembered() const noexcept { return memory_; }
   /// What row `row` of the last solve stands for.
   const RowTag& tag(int row) const noexcept { return tags_[static_cast<std::size_t>(row)]; }
   const CycleBlocks& blocks() const noexcept { return *blocks_; }

@@ -1,8 +1,9 @@
 // Exact mode holding a dot under a push in a new direction every cycle: last cycle's cut is
 // stale, and a first solve with every bound slides along it into increment limits that the
 // step onto the ball leaves. With CycleConfig::lazy_bounds the rounds leave out the bounds
-// the warm start does not hold until no row is violated. The steps are those of the bounded
-// problem either way (to the cut tolerance), and the QP does fewer iterations.
+// the warm start does not hold until no row is violated, and a cut found stale in the last
+// cycle. The steps are those of the bounded problem either way (to the cut tolerance), and
+// the QP does fewer iterations.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -92,7 +93,7 @@ TEST_CASE("lazy bounds: a hand's tremor on a dot takes fewer QP iterations, same
   INFO("QP iterations per cycle: lazy " << c.iterations_lazy << ", bounded " << c.iterations_bounded
                                         << "; worst tip gap " << c.worst_tip_gap);
   check_same_steps(c);
-  CHECK(c.iterations_lazy <= 0.7 * c.iterations_bounded);
+  CHECK(c.iterations_lazy <= 0.5 * c.iterations_bounded);  // 1.03 against 5.42
 }
 
 TEST_CASE("lazy bounds: a random push that ends at the limits keeps the bounded steps", "[problem][exact][hold]") {

@@ -157,7 +157,9 @@ struct CycleConfig {
   /// hold until no row is violated, then add those still violated (same result: the bounded
   /// problem's). Last cycle's cut is stale under a push in a new direction: the step slides
   /// along it into increment limits that the step onto the ball leaves, and each costs the
-  /// resume a drop (docs/cycle.md). false: every bound in from the first solve.
+  /// resume a drop. With exact_boundary_cuts, a ball whose remembered cut was stale in the
+  /// last solve also starts without it. Not while a block recovers (docs/cycle.md). false:
+  /// every bound and remembered row from the first solve.
   bool lazy_bounds = true;
 };
 
