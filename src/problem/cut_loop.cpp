@@ -61,17 +61,17 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
   // last run starts without it: its boundary point comes as well from the solve without the
   // cut, and the resume need not drop it (cuts at v/‖v‖ build on the old ones).
   warm_.clear();
-  const bool lift = lifts_bounds();
+  const bool warm = use_memory && config_->warm_start;
+  const bool lift = warm && lifts_bounds();
   std::span<const std::uint8_t> stale;
   if (lift && config_->exact_boundary_cuts) stale = stale_;
-  int left_out = 0;
-  if (use_memory && config_->warm_start) left_out = rows_->add_remembered(pb, warm_, stale);
+  if (warm) rows_->add_remembered(pb, warm_, stale);
   if (!config_->lazy_rows && !rows_->add_all(pb)) return LoopOutcome::rows_exhausted;
-  relaxed_ = lift && (left_out > 0 || remembers_ball_cut());
+  relaxed_ = lift;
   if (relaxed_) relax_bounds(pb);
   const LoopOutcome outcome = rounds(pb, log, result);
   if (relaxed_) restore_bounds(pb);
-  judge_remembered_cuts(outcome == LoopOutcome::solved);
+  judge_remembered_cuts(lift && outcome == LoopOutcome::solved);
   return outcome;
 }
 
@@ -138,22 +138,19 @@ void CutLoop::hold_active(int ball, Vec3& w, bool hold_bounds) noexcept {
   }
 }
 
+bool CutLoop::is_ball_cut(const RowTag& t) const noexcept {
+  return t.kind == RowKind::outer && t.facet < 0 && t.block >= 0 &&
+         rows_->blocks().block(t.block).dim >= kBoundaryCutMinDim;
+}
+
 bool CutLoop::lifts_bounds() const noexcept {
   if (!config_->lazy_bounds || config_->max_rounds < 1) return false;
+  const auto memory = rows_->remembered();
+  if (std::none_of(memory.begin(), memory.end(), [this](const RowTag& t) { return is_ball_cut(t); })) return false;
   // A recovering block moves toward its set as far as the bounds let it: they shape its step.
   for (int b : rows_->blocks().hard())
     if (rows_->blocks().plan_of(b).recovering) return false;
   return true;
-}
-
-bool CutLoop::remembers_ball_cut() const noexcept {
-  for (const ActiveConstraint& a : warm_) {
-    if (a.kind != ConstraintKind::inequality) continue;
-    const RowTag& t = rows_->tag(a.index);
-    if (t.kind == RowKind::outer && t.facet < 0 && rows_->blocks().block(t.block).dim >= kBoundaryCutMinDim)
-      return true;
-  }
-  return false;
 }
 
 void CutLoop::judge_remembered_cuts(bool solved) noexcept {
@@ -164,8 +161,7 @@ void CutLoop::judge_remembered_cuts(bool solved) noexcept {
   const double cos_limit = std::cos(std::sqrt(2.0 * config_->exact_tolerance));
   const VecX& x = solver_->result().x;
   for (const RowTag& t : rows_->remembered()) {
-    if (t.kind != RowKind::outer || t.facet >= 0 || t.block < 0) continue;
-    if (rows_->blocks().block(t.block).dim < kBoundaryCutMinDim) continue;
+    if (!is_ball_cut(t)) continue;
     const Vec3 v = rows_->blocks().value(t.block, x);
     stale_[static_cast<std::size_t>(t.block)] = t.dir.dot(v) < cos_limit * v.norm();
   }

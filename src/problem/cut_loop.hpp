@@ -40,11 +40,11 @@ class CutLoop final : private CutDirection {
   LoopOutcome rounds(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept;
   /// The solver resumed with the rows appended (++result.rounds).
   const QpResult& resume(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept;
+  /// A 3-D ball's cut (not a facet, scalar or inner row).
+  bool is_ball_cut(const RowTag& t) const noexcept;
   /// Whether this run may leave bounds out of its first rounds: CycleConfig::lazy_bounds, a
-  /// round to add them in, and no recovering block.
+  /// round to add them in, a 3-D ball's cut remembered, and no recovering block.
   bool lifts_bounds() const noexcept;
-  /// Whether the warm-start set holds a 3-D ball's cut.
-  bool remembers_ball_cut() const noexcept;
   /// stale_ from the run's last solve: whether each 3-D ball's remembered cut, kept or left
   /// out, lies too far from where its value ended (none when the run did not end solved).
   void judge_remembered_cuts(bool solved) noexcept;

@@ -121,20 +121,16 @@ bool RowGenerator::append(QpProblem& pb, const RowTag& tag) noexcept {
   return true;
 }
 
-int RowGenerator::add_remembered(QpProblem& pb, std::vector<ActiveConstraint>& warm,
-                                 std::span<const std::uint8_t> cuts_left_out) noexcept {
-  int left_out = 0;
+void RowGenerator::add_remembered(QpProblem& pb, std::vector<ActiveConstraint>& warm,
+                                  std::span<const std::uint8_t> cuts_left_out) noexcept {
   for (const RowTag& t : memory_) {
     const bool cut = t.kind == RowKind::outer && t.facet < 0;
     if (cut && static_cast<std::size_t>(t.block) < cuts_left_out.size() &&
-        cuts_left_out[static_cast<std::size_t>(t.block)]) {
-      ++left_out;
+        cuts_left_out[static_cast<std::size_t>(t.block)])
       continue;
-    }
     if (claim(t) && append(pb, t)) warm.push_back({ConstraintKind::inequality, pb.m - 1});
   }
   for (const ActiveConstraint& a : memory_bounds_) warm.push_back(a);
-  return left_out;
 }
 
 bool RowGenerator::add_all(QpProblem& pb) noexcept {

@@ -54,9 +54,8 @@ class RowGenerator {
   /// The previous cycle's active rows, rebuilt on this cycle's plan, into `pb`; `warm` gets
   /// them and the remembered active bounds. The cuts of the blocks flagged in `cuts_left_out`
   /// (one flag per block, or empty) are left to separation.
-  /// @return the remembered cuts left out
-  int add_remembered(QpProblem& pb, std::vector<ActiveConstraint>& warm,
-                     std::span<const std::uint8_t> cuts_left_out = {}) noexcept;
+  void add_remembered(QpProblem& pb, std::vector<ActiveConstraint>& warm,
+                      std::span<const std::uint8_t> cuts_left_out = {}) noexcept;
   /// Every row of every hard block (the full polyhedral QP); false when out of rows.
   bool add_all(QpProblem& pb) noexcept;
   /// For each hard block, the most violated of its rows not yet in `pb` at x is appended (a
