@@ -64,7 +64,7 @@ TEST_CASE("exact mode holds a dot under tremor in few rounds with boundary cuts"
   // rounds, where the tangent cuts converge linearly. The rounds leave out the increment
   // limits not active last cycle, and here most cycles end at one: a third round adds it and
   // cuts again (2.83–2.92 over seeds 0–3; 1.89–1.93 with the limits in from the start, at
-  // 1.5 times the QP iterations).
+  // 1.8 times the QP iterations).
   CHECK(mean_boundary <= 3.2);
   CHECK(mean_kelley >= 4.0 * mean_boundary);
   // Cuts at v/‖v‖ stop at ‖v‖ ≤ r(1 + τ): a cut θ off the optimum lets v slide ≈ θr along it
