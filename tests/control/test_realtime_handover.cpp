@@ -16,6 +16,7 @@
 #include "vfix/control/input_handover.hpp"
 #include "vfix/control/realtime_loop.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
+#include "support/machine_stall.hpp"
 
 using namespace vfix;
 using vfix::test::MockCycle;
@@ -80,7 +81,8 @@ std::vector<LoopSample> run_with_operator(std::int64_t cycles, Delay delay, std:
 /// watchdog's timeout, ages every input by as much.
 std::string loop_stall(const std::vector<LoopSample>& samples) {
   for (std::size_t k = 1; k < samples.size(); ++k)
-    if (samples[k].time_s - samples[k - 1].time_s > 0.010) return "the loop stalled before cycle " + std::to_string(k);
+    if (samples[k].time_s - samples[k - 1].time_s > vfix::test::kMachineStall)
+      return "the loop stalled before cycle " + std::to_string(k);
   return {};
 }
 

@@ -20,6 +20,7 @@
 #include "vfix/control/measured_clock.hpp"
 #include "vfix/control/realtime_loop.hpp"
 #include "vfix/hardware/loopback_driver.hpp"
+#include "support/machine_stall.hpp"
 
 using namespace vfix;
 using vfix::test::MockCycle;
@@ -144,7 +145,7 @@ TEST_CASE("realtime loop: inputs arrive with their post times, the watchdog hold
       if (k > 0) longest_gap = std::max(longest_gap, s.time_s - logged[k - 1].time_s);
     }
     CHECK(held_after == after);
-    if (longest_gap > 0.010 || longest_sleep > 0.010) {
+    if (longest_gap > vfix::test::kMachineStall || longest_sleep > vfix::test::kMachineStall) {
       WARN("attempt " << attempt << ": the loop stalled " << longest_gap << " s, the operator " << longest_sleep
                       << " s");
       continue;

@@ -29,10 +29,10 @@ RobotModel random_chain(std::mt19937_64& rng, int dof) {
   std::string parent = "base";
   for (int i = 0; i < dof; ++i) {
     Joint j;
-    j.name = "r" + std::to_string(i);
+    j.name = std::string("r") + std::to_string(i);
     j.type = JointType::revolute;
     j.parent_link = parent;
-    j.child_link = "l" + std::to_string(i);
+    j.child_link = std::string("l") + std::to_string(i);
     j.origin = Pose::Identity();
     if (i > 0) j.origin.translation() = uniform(rng, 0.1, 0.3) * random_unit(rng);
     j.axis = i == 0 ? Vec3::UnitZ() : random_unit(rng);

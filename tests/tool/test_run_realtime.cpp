@@ -16,6 +16,7 @@
 #include "tool_runner.hpp"
 #include "vfix/io/csv.hpp"
 #include "vfix/io/scenario_runner.hpp"
+#include "support/machine_stall.hpp"
 
 using vfix::test::read_text;
 using vfix::test::run_tool;
@@ -197,7 +198,7 @@ std::string other_stalls(const vfix::TrajectoryTable& table) {
   const auto& in_dy = table.column("in_dy");
   const std::size_t n = t.size();
   for (std::size_t k = 1; k < n; ++k)
-    if (t[k] - t[k - 1] > 0.010) return "the loop stalled before cycle " + std::to_string(k);
+    if (t[k] - t[k - 1] > vfix::test::kMachineStall) return "the loop stalled before cycle " + std::to_string(k);
   for (std::size_t k = 1; k < static_cast<std::size_t>(kStallAt) && k < n; ++k)
     if (in_dy[k] != kOwnInput) return "the operator missed input " + std::to_string(k);
   std::size_t k = 0;
