@@ -14,7 +14,7 @@ namespace {
 double facet_gauge(const ConstraintBlock& blk) noexcept {
   const FacetSet& N = *blk.facets;
   double gauge = -kInf;
-  for (int j = 0; j < N.count(); ++j) gauge = std::max(gauge, N.value(j, blk.a));
+  N.scan(blk.a, [&](int, double d) { gauge = std::max(gauge, d); });
   return gauge;
 }
 

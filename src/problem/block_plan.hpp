@@ -26,9 +26,12 @@ inline double norm_k(const Vec3& v, int k) noexcept {
 
 /// Whether no facet value n_jᵀv (unit n_j) can exceed `bound`: ‖v‖ is below it by more than the
 /// round-off of a k-term dot product, so a scan of the facets would find none above it.
+/// Compared squared: the margin is far above the squares' round-off, and no square root waits.
 inline bool facets_cannot_exceed(const Vec3& v, int k, double bound) noexcept {
   constexpr double kRoundoff = 1e-12;
-  return norm_k(v, k) * (1.0 + kRoundoff) <= bound;
+  double s = 0.0;
+  for (int i = 0; i < k; ++i) s += v[i] * v[i];
+  return bound >= 0.0 && s * (1.0 + 2.0 * kRoundoff) <= bound * bound;
 }
 
 /// The per-cycle plan of one block: its form and the radii it enters the problem with.

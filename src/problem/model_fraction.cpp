@@ -41,11 +41,10 @@ double facets_fraction(const ConstraintBlock& blk, const BlockPlan& p, const Vec
   if (!(norm_k(v1, blk.dim) > p.r_rows + slack)) return 1.0;
   const FacetSet& N = *blk.facets;
   double alpha = 1.0;
-  for (int j = 0; j < N.count(); ++j) {
-    const double c1 = N.value(j, v1);
-    if (!(c1 > p.r_rows + slack)) continue;  // the common case: only broken rows need c0
-    alpha = std::min(alpha, row_fraction(N.value(j, blk.a), c1, p.r_rows, slack));
-  }
+  N.scan(v1, [&](int j, double c1) {
+    // The common case: only broken rows need their value at Δq = 0.
+    if (c1 > p.r_rows + slack) alpha = std::min(alpha, row_fraction(N.value(j, blk.a), c1, p.r_rows, slack));
+  });
   return alpha;
 }
 

@@ -168,14 +168,13 @@ int RowGenerator::separate_facets(QpProblem& pb, int b, const Vec3& v) noexcept 
   double worst = config_->qp_feasibility_tolerance;
   if (facets_cannot_exceed(v, blk.dim, p.r_rows + worst)) return 0;
   int best = -1;
-  for (int j = 0; j < N.count(); ++j) {
-    if (used[j]) continue;
-    const double d = N.value(j, v) - p.r_rows;
-    if (d > worst) {
+  N.scan(v, [&](int j, double value) {
+    const double d = value - p.r_rows;
+    if (d > worst && !used[j]) {
       worst = d;
       best = j;
     }
-  }
+  });
   if (best < 0) return 0;
   RowTag tag;
   tag.block = b;

@@ -1,6 +1,7 @@
 // FK at q into the ToolState the fixtures read.
 #include "vfix/problem/tool_probe.hpp"
 
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -33,9 +34,30 @@ ToolProbe::ToolProbe(const RobotModel& model, const CycleConfig& config)
       tip_link_(resolve_tip_link(model, config.tip_link)),
       tip_point_(config.tip_point),
       tool_axis_(unit_axis(config.tool_axis)),
-      state_(model.dof()) {}
+      state_(model.dof()) {
+  for (Remembered& r : remembered_) {
+    r.q = VecX::Zero(model.dof());
+    r.state = ToolState(model.dof());
+  }
+}
 
 void ToolProbe::probe(const Eigen::Ref<const VecX>& q, ToolState& out) noexcept {
+  // Bits, not values: −0 and 0, or two NaNs, need not give the same state's bits.
+  const std::size_t bytes = static_cast<std::size_t>(q.size()) * sizeof(double);
+  for (const Remembered& r : remembered_)
+    if (r.valid && r.q.size() == q.size() && std::memcmp(r.q.data(), q.data(), bytes) == 0) {
+      out = r.state;  // same sizes: no allocation
+      return;
+    }
+  compute(q, out);
+  newest_ = 1 - newest_;
+  Remembered& slot = remembered_[newest_];
+  slot.q = q;
+  slot.state = out;
+  slot.valid = true;
+}
+
+void ToolProbe::compute(const Eigen::Ref<const VecX>& q, ToolState& out) noexcept {
   forward_kinematics(*model_, ws_, q);
   const Pose& pose = ws_.link_pose(tip_link_);
   out.tip = pose * tip_point_;

@@ -3,7 +3,9 @@
 // geometric oracle of problem_testing.hpp for every primitive, form, mode and option.
 #include <catch2/catch.hpp>
 
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include "problem_testing.hpp"
 #include "support/seed.hpp"
@@ -47,6 +49,48 @@ TEST_CASE("the tool probe is FK at q: tip, unit axis, tip Jacobian, the cycle re
     REQUIRE(r.before.rotation == s.rotation);
     REQUIRE(r.before.jacobian == s.jacobian);
   }
+}
+
+namespace {
+
+bool same_bits(const ToolState& a, const ToolState& b) {
+  const auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(double) * std::size_t(x.size())) == 0;
+  };
+  return same(a.tip, b.tip) && same(a.rotation, b.rotation) && same(a.axis, b.axis) && same(a.jacobian, b.jacobian);
+}
+
+}  // namespace
+
+TEST_CASE("the probe answers a q it remembers with FK's state there, to the bit, and no other q", "[problem]") {
+  // Joint vectors asked about again (a step's q + Δq, a held q), others near them, and new
+  // ones, in a seeded order; each answer against a fresh probe, which remembers nothing.
+  std::mt19937_64 rng(vfix::test::seed() + 3);
+  const RobotModel robot = retinal_robot();
+  const CycleConfig cfg;
+  ToolProbe probe(robot, cfg);
+  std::vector<VecX> asked{random_q(rng, robot)};
+  ToolState s(robot.dof());
+  for (int c = 0; c < vfix::test::count(400); ++c) {
+    VecX q = asked[std::uniform_int_distribution<std::size_t>(0, asked.size() - 1)(rng)];
+    const int kind = c % 4;
+    if (kind == 1) q[c % robot.dof()] += 1e-12;  // near a remembered one: not the same q
+    if (kind == 2) q = random_q(rng, robot);
+    asked.push_back(q);
+    probe.probe(q, s);
+    ToolProbe fresh(robot, cfg);
+    ToolState expected(robot.dof());
+    fresh.probe(q, expected);
+    INFO("call " << c << ", kind " << kind);
+    REQUIRE(same_bits(s, expected));
+  }
+  // A q one step away in one joint is not answered with the remembered state's tip.
+  VecX q = random_q(rng, robot);
+  probe.probe(q, s);
+  const Vec3 tip = s.tip;
+  q[0] += 1e-9;
+  probe.probe(q, s);
+  REQUIRE(s.tip != tip);
 }
 
 TEST_CASE("the tool probe rejects a tip link outside the chain and a zero axis, naming the field", "[problem]") {
