@@ -314,9 +314,16 @@ inline void ActiveSetQp::solve_on_manifold(const QpProblem& pb) noexcept {
   x_.head(n) = x0_.head(n);
   if (q == 0) return;
   R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().transpose().solveInPlace(w_.head(q));
-  x_.head(n).noalias() += J_.leftCols(q).topRows(n) * w_.head(q);
+  // x += J₁w and u = R⁻¹w by the kernels that run Eigen's order (the same bits) without its
+  // dynamic-size dispatch; z_ is scratch until the next step is computed.
+  detail::with_fixed_size(
+      n, [&](auto N) { detail::product<N()>(J_.data(), J_.outerStride(), w_.data(), z_.data(), n, q); });
+  x_.head(n) += z_.head(n);
   u_.head(q) = w_.head(q);
-  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
+  if (q <= detail::kSolvePanel)
+    detail::upper_solve(R_.data(), R_.outerStride(), u_.data(), q);
+  else
+    R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
 }
 
 inline ActiveSetQp::Outcome ActiveSetQp::add_working_set(const QpProblem& pb,
