@@ -32,6 +32,18 @@ double input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const 
   // can move in one cycle (Σ‖J_k‖·max|Δq_k| over the increment bounds), it is scaled down to
   // that; one factor for both parts keeps the ratio of translation to rotation. Ordinary
   // inputs are left exactly as they are.
+  // Largest entries, not norms: ‖(DBL_MAX, DBL_MAX, 0)‖ overflows.
+  const double lin = in.linear.cwiseAbs().maxCoeff(), ang = in.angular.cwiseAbs().maxCoeff();
+  // The reach by the columns' largest entries is at most the reach by their norms, in floating
+  // point as well (rounding is monotone, and √(x²) is |x|): an input within it is ordinary,
+  // and the norms' square roots are not needed.
+  double low_v = 0.0, low_w = 0.0;
+  for (int k = 0; k < static_cast<int>(Jv.cols()); ++k) {
+    const double step = std::max(std::abs(bounds.lb[k]), std::abs(bounds.ub[k]));
+    low_v += Jv.col(k).cwiseAbs().maxCoeff() * step;
+    low_w += Jw.col(k).cwiseAbs().maxCoeff() * step;
+  }
+  if (lin <= kInputReach * low_v && ang <= kInputReach * low_w) return 1.0;
   double reach_v = 0.0, reach_w = 0.0;
   for (int k = 0; k < static_cast<int>(Jv.cols()); ++k) {
     const double step = std::max(std::abs(bounds.lb[k]), std::abs(bounds.ub[k]));
@@ -39,8 +51,6 @@ double input_scale(const Eigen::Ref<const Matrix3X>& Jv, const Eigen::Ref<const 
     reach_w += Jw.col(k).norm() * step;
   }
   double scale = 1.0;
-  // Largest entries, not norms: ‖(DBL_MAX, DBL_MAX, 0)‖ overflows.
-  const double lin = in.linear.cwiseAbs().maxCoeff(), ang = in.angular.cwiseAbs().maxCoeff();
   if (reach_v > 0.0 && lin > kInputReach * reach_v) scale = std::min(scale, kInputReach * reach_v / lin);
   if (reach_w > 0.0 && ang > kInputReach * reach_w) scale = std::min(scale, kInputReach * reach_w / ang);
   return scale;
