@@ -205,7 +205,9 @@ void bind_config(py::module_& m) {
       .boolean("exact_boundary_cuts", &CycleConfig::exact_boundary_cuts,
                "exact mode: a violated ball's cut where the QP's minimum on the ball lies (False: at v/|v|)")
       .boolean("lazy_bounds", &CycleConfig::lazy_bounds,
-               "exact mode, warm from a ball's cut: bounds added once no row is violated (False: from the start)")
+               "exact mode, warm from a ball's cut: bounds added once no row is violated, and with "
+               "exact_boundary_cuts a ball whose remembered cut went stale starts without it (False: every "
+               "bound and remembered row from the start)")
       .finish();
 }
 
@@ -257,7 +259,8 @@ void bind_result(py::module_& m) {
           "sigma_min, sigma_max [m/s], weak_direction, lost_directions, damping at q")
       .def_property_readonly("recovering", [](const R& r) { return r.result.recovering; })
       .def_property_readonly(
-          "solve_time_s", [](const R& r) { return r.result.solve_time_s; }, "solver only [s]")
+          "solve_time_s", [](const R& r) { return r.result.solve_time_s; },
+          "the solve stage only: the mode's solver and its rounds [s]")
       .def_property_readonly(
           "cycle_time_s", [](const R& r) { return r.cycle_time_s; }, "the whole C++ step() [s]")
       .def("__repr__", [](const R& r) { return "<vfix.CycleResult " + std::string(to_string(r.result.status)) + ">"; });

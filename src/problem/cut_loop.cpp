@@ -76,16 +76,14 @@ LoopOutcome CutLoop::run(QpProblem& pb, bool use_memory, SolveLog& log, CycleRes
 }
 
 LoopOutcome CutLoop::rounds(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept {
-  auto t0 = Clock::now();
   const QpResult* r = warm_.empty() ? &solver_->solve(pb) : &solver_->solve(pb, warm_);
-  log.record(*r, t0);
+  log.record(*r);
   for (int round = 0;; ++round) {
     if (relaxed_ && r->status != QpStatus::solved) {
       // Statuses and conflicts are the bounded problem's: solve it as it is.
       restore_bounds(pb);
-      t0 = Clock::now();
       r = &solver_->solve(pb, warm_, true);
-      log.record(*r, t0);
+      log.record(*r);
     }
     if (r->status == QpStatus::infeasible) return LoopOutcome::infeasible;
     if (r->status != QpStatus::solved) return LoopOutcome::failure;
@@ -104,9 +102,8 @@ LoopOutcome CutLoop::rounds(QpProblem& pb, SolveLog& log, CycleResult& result) n
 }
 
 const QpResult& CutLoop::resume(QpProblem& pb, SolveLog& log, CycleResult& result) noexcept {
-  const auto t0 = Clock::now();
   const QpResult& r = solver_->resume(pb);
-  log.record(r, t0);
+  log.record(r);
   ++result.rounds;
   return r;
 }

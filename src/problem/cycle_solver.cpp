@@ -234,7 +234,8 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
   // A block outside by less than the verification's slack keeps its form (see plan()).
   const double planning_slack = cfg.verify_tolerance + cfg.second_order_tolerance;
   detail::PlanVerdict plan = cycle.blocks.plan(cfg, planning_slack, false);
-  // Solve in the cycle's mode (cut loop, recovery stages).
+  // Solve in the cycle's mode (cut loop, recovery stages), then bound ‖Δq‖: the solve stage.
+  const auto solve_start = detail::Clock::now();
   CycleStatus st = cycle.modes->solve(cycle, plan);
   if (st == CycleStatus::infeasible && joints_outside) {
     // A joint outside its limits cannot be brought back at full rate with the hard
@@ -244,9 +245,10 @@ const CycleResult& CycleSolver::Impl::step(const Eigen::Ref<const VecX>& q, cons
     plan = cycle.blocks.plan(cfg, planning_slack, false);
     st = cycle.modes->solve(cycle, plan);
   }
-  // Bound ‖Δq‖, then verify the step by FK (corrections, halvings).
   if (st == CycleStatus::ok) st = step_norm.enforce(cycle);
+  cycle.log.time_since(solve_start);
   res.solve_time_s = cycle.log.seconds();
+  // Verify the step by FK (corrections, halvings).
   if (st != CycleStatus::ok) return hold(st);
   st = verifier.run(cycle, q);
   if (st != CycleStatus::ok) return hold(st);

@@ -80,11 +80,8 @@ class NonlinearModeSolver final : public ModeSolver {
  private:
   void build(const CycleWorkspace& cycle) noexcept;
   QpStatus run(CycleWorkspace& cycle, const VecX* start) noexcept {
-    const auto t0 = Clock::now();
-    const QpResult& r = cycle.log.record(
-        sqp_->solve(problem_, std::span<const NormConstraint>(norms_.data(), static_cast<std::size_t>(norm_count_)),
-                    start),
-        t0);
+    const QpResult& r = cycle.log.record(sqp_->solve(
+        problem_, std::span<const NormConstraint>(norms_.data(), static_cast<std::size_t>(norm_count_)), start));
     if (r.status == QpStatus::solved) cycle.dq = r.x;
     return r.status;
   }

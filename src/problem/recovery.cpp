@@ -120,8 +120,7 @@ ReachVerdict reach_with_bounds_only(CycleWorkspace& cycle) noexcept {
   }
   for (int i = 0; i < n; ++i) reach.H(i, i) += kReachDamping;
   load_reach_bounds(cycle.bounds, cycle.step_norm, reach);
-  const auto t0 = Clock::now();
-  const QpResult& r = cycle.log.record(cycle.solver.solve(reach), t0);
+  const QpResult& r = cycle.log.record(cycle.solver.solve(reach));
   if (r.status != QpStatus::solved) return ReachVerdict::failed;
   if (!take_reach(cycle, r.x)) return ReachVerdict::reached;
   add_conflict(cycle.result.conflicting, kJointLimits);  // the limits stop it: nothing brings it back

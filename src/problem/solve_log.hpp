@@ -1,5 +1,6 @@
 #pragma once
-// What every solver call of a cycle adds to the result: its time, iterations and status.
+// What every solver call of a cycle adds to the result (iterations, status), and the time of
+// the cycle's solve stages.
 #include <chrono>
 
 #include "vfix/problem/cycle_solver.hpp"
@@ -16,15 +17,18 @@ class SolveLog {
     result_ = &result;
     time_ = Clock::duration::zero();
   }
-  /// Records solver outcome r of a call started at t0; returns r.
-  const QpResult& record(const QpResult& r, Clock::time_point t0) noexcept {
-    time_ += Clock::now() - t0;
+  /// Records solver outcome r; returns r.
+  const QpResult& record(const QpResult& r) noexcept {
     result_->qp_status = r.status;
     result_->qp_iterations += r.iterations;
     ++result_->solves;
     return r;
   }
-  /// Solver time of the cycle so far [s].
+  /// Adds the time since t0, the start of a solve stage. The stage is timed whole, not each
+  /// solver call in it: a clock read costs as much as a small QP's iteration (about 30 ns),
+  /// and the hold's cut rounds made six of them a cycle.
+  void time_since(Clock::time_point t0) noexcept { time_ += Clock::now() - t0; }
+  /// Time of the cycle's solve stages so far [s].
   double seconds() const noexcept { return std::chrono::duration<double>(time_).count(); }
 
  private:

@@ -190,8 +190,10 @@ CycleStatus Verifier::correct(CycleWorkspace& cycle, const Eigen::Ref<const VecX
     ++res.corrections;
     dq_full_ = cycle.dq;  // the step that failed: shortened below if the correction fails
     const int failed = res.failed_fixture;
+    const auto solve_start = Clock::now();
     CycleStatus st = cycle.modes->resolve(cycle);
     if (st == CycleStatus::ok) st = step_norm_->enforce(cycle);
+    cycle.log.time_since(solve_start);
     res.solve_time_s = cycle.log.seconds();
     if (st != CycleStatus::ok) {
       // The tightened problem has no solution (the excess ate the room left by the other

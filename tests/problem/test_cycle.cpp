@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -179,6 +180,34 @@ TEST_CASE("an absurd finite input moves at full rate in its direction instead of
       else if (size != big)
         CHECK((r.dq - reference).norm() <= 1e-9 * reference.norm());
     }
+  }
+}
+
+TEST_CASE("solve_time_s times the solve stage: within the step's own time, zero when nothing was solved", "[problem]") {
+  std::mt19937_64 rng(vfix::test::seed() + 12);
+  const RobotModel robot = retinal_robot();
+  for (SolveMode mode : {SolveMode::linear, SolveMode::exact, SolveMode::nonlinear}) {
+    CycleConfig cfg;
+    cfg.mode = mode;
+    CycleSolver solver(robot, none(), cfg);
+    for (int c = 0; c < vfix::test::count(20); ++c) {
+      const VecX q = random_q(rng, robot);
+      OperatorInput in;
+      in.linear = 1e-5 * random_unit(rng);
+      const auto t0 = std::chrono::steady_clock::now();
+      const CycleResult& r = solver.step(q, in);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      INFO("mode " << to_string(mode) << ", case " << c);
+      REQUIRE(r.solves >= 1);
+      CHECK(r.solve_time_s > 0.0);
+      CHECK(r.solve_time_s <= wall);
+    }
+    VecX bad = VecX::Zero(robot.dof());
+    bad[0] = std::numeric_limits<double>::quiet_NaN();
+    const CycleResult& r = solver.step(bad, OperatorInput{});
+    CHECK(r.status == CycleStatus::invalid_input);
+    CHECK(r.solves == 0);
+    CHECK(r.solve_time_s == 0.0);
   }
 }
 

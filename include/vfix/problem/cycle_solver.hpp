@@ -198,7 +198,7 @@ struct CycleResult {
   std::vector<int> conflicting;   ///< fixture indices of a conflict (size = count)
   int qp_iterations = 0;
   int rounds = 0;             ///< constraint-generation / cutting-plane rounds
-  double solve_time_s = 0.0;  ///< solver only
+  double solve_time_s = 0.0;  ///< the solve stage only: the mode's solver and its rounds (docs/cycle.md)
   // ---- extensions (problem layer) ----
   /// verification_failed: index of the fixture whose check failed, or kJointLimits; else −1
   /// is also kJointLimits, so read it only for that status.
