@@ -4,6 +4,9 @@
 //   perf record -e cpu-clock -F 20000 build/release/bench/vfix_bench_one_case --case hold
 //   perf report --no-children; perf annotate -s <symbol>
 //
+// Compare builds pinned to one CPU (taskset -c 0 …) and alternated: a VM's vCPUs can differ
+// in speed by a third (docs/performance.md, "Which CPU").
+//
 //   build/release/bench/vfix_bench_one_case [--case pivot|dof|hold] [--linear] [--dof N]
 //                                           [--seed S] [--cycles N]
 // Cases (as in vfix_bench_cycle and vfix_bench_cycle_growth):
