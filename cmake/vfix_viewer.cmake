@@ -32,4 +32,8 @@ add_custom_command(OUTPUT ${vfix_viewer_cpp}
   DEPENDS ${VFIX_VIEWER_TEMPLATE} ${PROJECT_SOURCE_DIR}/cmake/vfix_viewer_embed.cmake
   COMMENT "Embedding the viewer page" VERBATIM)
 target_sources(vfix PRIVATE ${vfix_viewer_cpp})
+# The page is one literal of about 600 kB: beyond the 65 536 characters the standard makes
+# every compiler accept, which Clang's -Woverlength-strings names. GCC and Clang take it.
+set_source_files_properties(${vfix_viewer_cpp} PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:Clang>:-Wno-overlength-strings>")
 target_include_directories(vfix PRIVATE ${PROJECT_SOURCE_DIR}/src/viewer)
