@@ -4,6 +4,7 @@
 /// When you add a public header, add it here: the packaging test checks that every header
 /// under include/vfix/ (except impl/) is listed.
 
+#include "vfix/core/one_line.hpp"
 #include "vfix/core/types.hpp"
 #include "vfix/kinematics/kinematics.hpp"
 #include "vfix/kinematics/modified_dh.hpp"

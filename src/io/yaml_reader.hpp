@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vfix/core/one_line.hpp"
 #include "vfix/core/types.hpp"
 #include "vfix/io/scenario.hpp"
 
@@ -61,25 +62,6 @@ inline std::optional<double> parse_double(std::string_view s) {
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
   return v;
-}
-
-/// Messages are one line: control characters (from keys or values) are escaped.
-inline std::string one_line(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (const char c : s) {
-    if (c == '\n')
-      out += "\\n";
-    else if (c == '\r')
-      out += "\\r";
-    else if (c == '\t')
-      out += "\\t";
-    else if (static_cast<unsigned char>(c) < 0x20)
-      out += '?';
-    else
-      out += c;
-  }
-  return out;
 }
 
 /// The error context: the file name and the failure function.

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "vfix/core/one_line.hpp"
+
 namespace vfix {
 
 namespace {
@@ -22,7 +24,7 @@ class Reader {
   explicit Reader(std::string_view source) : source_(source) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw std::invalid_argument(source_ + ": " + (key.empty() ? "" : key + ": ") + what);
+    throw std::invalid_argument(detail::one_line(source_ + ": " + (key.empty() ? "" : key + ": ") + what));
   }
 
   static std::string describe(const json& v) {
@@ -301,10 +303,10 @@ QpProblem parse_qp_json(std::string_view text, std::string_view source) {
 
 QpProblem read_qp_json(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open file");
+  if (!in) throw std::invalid_argument(detail::one_line(path + ": cannot open file"));
   std::ostringstream s;
   s << in.rdbuf();
-  if (in.bad()) throw std::invalid_argument(path + ": cannot read file");
+  if (in.bad()) throw std::invalid_argument(detail::one_line(path + ": cannot read file"));
   return parse_qp_json(s.str(), path);
 }
 
@@ -316,9 +318,9 @@ void write_qp_json(const std::string& path, const QpProblem& problem, const QpRe
   json j = problem_json(problem);
   if (result) j["result"] = result_json(*result);
   std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::invalid_argument(path + ": cannot open file for writing");
+  if (!out) throw std::invalid_argument(detail::one_line(path + ": cannot open file for writing"));
   out << j.dump(1) << "\n";
-  if (!out) throw std::invalid_argument(path + ": cannot write file");
+  if (!out) throw std::invalid_argument(detail::one_line(path + ": cannot write file"));
 }
 
 }  // namespace vfix

@@ -122,6 +122,23 @@ TEST_CASE("qp json: malformed problems name the source, the key and what was exp
   CHECK_THROWS_WITH(read_qp_json("/nonexistent/q.json"), Catch::Contains("/nonexistent/q.json: cannot open file"));
 }
 
+TEST_CASE("qp json: a message stays one line when the file's text has control characters") {
+  // A key with an escaped newline (a fuzzer's find) and a raw one where JSON allows none.
+  for (const char* text : {"{\"H\": [[1]], \"a\\nb\": [1]}", "{\"H\": [[1]], \"a\nb\": [1]}"}) {
+    INFO(text);
+    try {
+      (void)parse_qp_json(text, "p.json");
+      FAIL("no error");
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      CHECK(m.find('\n') == std::string::npos);
+      CHECK(m.find("p.json") == 0);
+    }
+  }
+  CHECK_THROWS_WITH(parse_qp_json("{\"H\": [[1]], \"a\\nb\": [1]}", "p.json"),
+                    Catch::Contains("p.json: a\\nb: unknown key"));
+}
+
 TEST_CASE("vfix qp: solves a valid file with either solver") {
   const auto path = (test::temp_dir() / "valid_qp.json").string();
   test::write_text(path, kValid);
