@@ -25,8 +25,8 @@ class SolveLog {
     return r;
   }
   /// Adds the time since t0, the start of a solve stage. The stage is timed whole, not each
-  /// solver call in it: a clock read costs as much as a small QP's iteration (about 30 ns),
-  /// and the hold's cut rounds made six of them a cycle.
+  /// solver call in it: a clock read costs about 30 ns here, half a small QP's iteration, and
+  /// the hold's cut rounds made six of them a cycle.
   void time_since(Clock::time_point t0) noexcept { time_ += Clock::now() - t0; }
   /// Time of the cycle's solve stages so far [s].
   double seconds() const noexcept { return std::chrono::duration<double>(time_).count(); }
