@@ -1,7 +1,8 @@
 // The QP's fixed-size kernels against what they replace: at every size up to 8 the same bits
 // as the run-time-size kernel (N = 0) and as Eigen's column-major product and triangular
 // solve; the Cholesky factor and L⁻ᵀ against Eigen's LLT to round-off. Leading dimensions
-// larger than n, and right-hand sides with zero entries (the solve skips them, as Eigen's does).
+// larger than n, and right-hand sides with zero entries (the solve skips them, as Eigen's does);
+// a strided row's dot product in the order of Eigen's packets.
 // Beyond 8 the blocked kernels against the plain loops they reorder, to the bit.
 #include <catch2/catch.hpp>
 
@@ -124,19 +125,44 @@ TEST_CASE("fixed-size products: Eigen's column-major product to the bit, Aᵀx a
   }
 }
 
-TEST_CASE("upper_solve: Eigen's triangular solve to the bit up to its panel", "[solvers]") {
+TEST_CASE("upper_solve, upper_transposed_solve: Eigen's solves with R and Rᵀ to the bit up to its panel", "[solvers]") {
   std::mt19937_64 rng(test::seed() + 32);
   for (int c = 0; c < test::count(2000); ++c) {
     const int q = 1 + c % detail::kSolvePanel;
     MatX R = random_matrix(rng, q, q);
     for (int i = 0; i < q; ++i) R(i, i) = (c % 2 ? -1.0 : 1.0) * (1.0 + std::abs(R(i, i)));
     const VecX b = random_vector(rng, q, c % 3 == 0);
+    INFO("case " << c << ", size " << q);
     VecX expected = b.head(q);
     R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(expected);
     VecX x = b;
     detail::upper_solve(R.data(), kStorage, x.data(), q);
-    INFO("case " << c << ", size " << q);
     CHECK(identical(x.data(), expected.data(), q));
+    if constexpr (detail::kEigenPacket == 2) {  // the transposed solve's sums are in packet order
+      expected = b.head(q);
+      R.topLeftCorner(q, q).triangularView<Eigen::Upper>().transpose().solveInPlace(expected);
+      x = b;
+      detail::upper_transposed_solve(R.data(), kStorage, x.data(), q);
+      CHECK(identical(x.data(), expected.data(), q));
+    }
+  }
+}
+
+TEST_CASE("packet_order_dot: a matrix row times x as Eigen's dot of the copied row, to the bit", "[solvers]") {
+  if constexpr (detail::kEigenPacket != 2) {
+    WARN("not used in this build: its Eigen packets hold " << detail::kEigenPacket << " doubles");
+    return;
+  }
+  std::mt19937_64 rng(test::seed() + 35);
+  for (int c = 0; c < test::count(4000); ++c) {
+    const int n = 1 + c % 24, row = (c / 24) % 5;
+    const MatX A = random_matrix(rng, 5, n);
+    const VecX x = random_vector(rng, n, c % 3 == 0);
+    const VecX copied = A.row(row).head(n).transpose();  // contiguous, as the solver's c_
+    const double expected = copied.head(n).dot(x.head(n));
+    const double got = detail::packet_order_dot(&A(row, 0), A.outerStride(), x.data(), n);
+    INFO("case " << c << ", n " << n);
+    CHECK(identical(&got, &expected, 1));
   }
 }
 

@@ -211,6 +211,43 @@ void product(const double* A, Eigen::Index lda, const double* x, double* y, int 
   }
 }
 
+/// Doubles in one packet of Eigen's vectorized reductions: 2 in the portable x86-64 build (SSE2).
+constexpr int kEigenPacket = Eigen::internal::packet_traits<double>::size;
+
+/// Whether the packet-order kernels below take the place of Eigen's reductions over n entries:
+/// with two-double packets, up to the fixed sizes (beyond, the strided loads cost more than
+/// Eigen's set-up they save).
+constexpr bool packet_order_pays(int n) noexcept { return kEigenPacket == 2 && n <= 8; }
+
+/// aᵀx for a with stride `inc` (a row of a column-major matrix) and a contiguous x, summed in
+/// the order of Eigen's dot product of two contiguous vectors with two-double packets (the
+/// same bits as copying the row and calling dot(), without the copy, whose narrow stores the
+/// dot's packet loads then wait on): two packet sums over blocks of four entries, joined, the
+/// remaining pair, the packet's two lanes, and a last odd entry. Only for kEigenPacket == 2.
+inline double packet_order_dot(const double* a, Eigen::Index inc, const double* x, int n) noexcept {
+  if (n < 2) return n == 1 ? a[0] * x[0] : 0.0;
+  const int pairs_end = n / 2 * 2, quads_end = n / 4 * 4;
+  double lo0 = a[0] * x[0], hi0 = a[inc] * x[1];
+  if (pairs_end > 2) {
+    double lo1 = a[2 * inc] * x[2], hi1 = a[3 * inc] * x[3];
+    for (int i = 4; i < quads_end; i += 4) {
+      lo0 += a[i * inc] * x[i];
+      hi0 += a[(i + 1) * inc] * x[i + 1];
+      lo1 += a[(i + 2) * inc] * x[i + 2];
+      hi1 += a[(i + 3) * inc] * x[i + 3];
+    }
+    lo0 += lo1;
+    hi0 += hi1;
+    if (pairs_end > quads_end) {
+      lo0 += a[quads_end * inc] * x[quads_end];
+      hi0 += a[(quads_end + 1) * inc] * x[quads_end + 1];
+    }
+  }
+  double sum = lo0 + hi0;
+  if (pairs_end < n) sum += a[pairs_end * inc] * x[pairs_end];
+  return sum;
+}
+
 /// Panel width of Eigen's triangular solves: up to it, upper_solve runs Eigen's order.
 constexpr int kSolvePanel = 8;
 
@@ -224,6 +261,18 @@ inline void upper_solve(const double* R, Eigen::Index ldr, double* x, int size) 
     x[i] /= ri[i];
     const double xi = x[i];
     for (int s = 0; s < i; ++s) x[s] -= xi * ri[s];
+  }
+}
+
+/// x ← R⁻ᵀx for the upper triangular R (size×size, column-major, leading dimension ldr, size
+/// ≤ kSolvePanel): forward substitution with the dot products of R's columns in packet order
+/// and zero entries not divided, as Eigen's solve with the transposed view does within one
+/// panel (the same bits). Only for kEigenPacket == 2.
+inline void upper_transposed_solve(const double* R, Eigen::Index ldr, double* x, int size) noexcept {
+  for (int i = 0; i < size; ++i) {
+    const double* ri = R + i * ldr;
+    if (i > 0) x[i] -= packet_order_dot(ri, 1, x, i);
+    if (x[i] != 0.0) x[i] /= ri[i];
   }
 }
 
