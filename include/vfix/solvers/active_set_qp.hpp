@@ -161,7 +161,8 @@ class ActiveSetQp {
   /// Loads the ≥-form normal c (into c_) and returns the right-hand side d: cᵀx ≥ d.
   double load_normal(const QpProblem& pb, const ActiveConstraint& ac) noexcept;
   bool valid_entry(const QpProblem& pb, const ActiveConstraint& ac) const noexcept;
-  /// d − cᵀx of the ≥-form constraint ac (cᵀx ≥ d), as load_normal and a dot product give it.
+  /// d − cᵀx of the ≥-form constraint ac (cᵀx ≥ d), as load_normal and Eigen's dot product
+  /// give it, without loading c (where detail::packet_order_pays(n)).
   double slack_at(const QpProblem& pb, const ActiveConstraint& ac, const VecX& x) noexcept;
   std::uint8_t& flag(const ActiveConstraint& ac) noexcept;
   void compute_d() noexcept;     // d = Jᵀc

@@ -92,23 +92,20 @@ inline double ActiveSetQp::load_normal(const QpProblem& pb, const ActiveConstrai
 }
 
 inline double ActiveSetQp::slack_at(const QpProblem& pb, const ActiveConstraint& ac, const VecX& x) noexcept {
+  // load_normal's d − cᵀx with the same operations: a bound's cᵀx is ±x_k exactly.
   const int n = n_;
-  if (detail::packet_order_pays(n)) {
-    // load_normal's d − cᵀx with the same operations: a bound's cᵀx is ±x_k exactly.
-    const auto i = ac.index;
-    switch (ac.kind) {
-      case ConstraintKind::inequality:
-        return -pb.b[i] - -detail::packet_order_dot(&pb.A(i, 0), pb.A.outerStride(), x.data(), n);
-      case ConstraintKind::equality:
-        return pb.f[i] - detail::packet_order_dot(&pb.E(i, 0), pb.E.outerStride(), x.data(), n);
-      case ConstraintKind::lower_bound:
-        return pb.lb[i] - x[i];
-      case ConstraintKind::upper_bound:
-        return -pb.ub[i] - -x[i];
-    }
+  const auto i = ac.index;
+  switch (ac.kind) {
+    case ConstraintKind::inequality:
+      return -pb.b[i] - -detail::packet_order_dot(&pb.A(i, 0), pb.A.outerStride(), x.data(), n);
+    case ConstraintKind::equality:
+      return pb.f[i] - detail::packet_order_dot(&pb.E(i, 0), pb.E.outerStride(), x.data(), n);
+    case ConstraintKind::lower_bound:
+      return pb.lb[i] - x[i];
+    case ConstraintKind::upper_bound:
+      return -pb.ub[i] - -x[i];
   }
-  const double rhs = load_normal(pb, ac);
-  return rhs - c_.head(n).dot(x.head(n));
+  return 0.0;
 }
 
 inline void ActiveSetQp::compute_d() noexcept {
@@ -327,7 +324,14 @@ inline ActiveSetQp::Outcome ActiveSetQp::add_equalities(const QpProblem& pb) noe
 inline void ActiveSetQp::solve_on_manifold(const QpProblem& pb) noexcept {
   // Rᵀw = −s(x0), u = R⁻¹w, x = x0 + J₁w.
   const int n = n_, q = q_;
-  for (int k = 0; k < q; ++k) w_[k] = slack_at(pb, act_[static_cast<std::size_t>(k)], x0_);
+  if (detail::packet_order_pays(n)) {
+    for (int k = 0; k < q; ++k) w_[k] = slack_at(pb, act_[static_cast<std::size_t>(k)], x0_);
+  } else {
+    for (int k = 0; k < q; ++k) {
+      const double rhs = load_normal(pb, act_[static_cast<std::size_t>(k)]);
+      w_[k] = rhs - c_.head(n).dot(x0_.head(n));
+    }
+  }
   x_.head(n) = x0_.head(n);
   if (q == 0) return;
   if (detail::packet_order_pays(q))
@@ -356,11 +360,8 @@ inline ActiveSetQp::Outcome ActiveSetQp::add_working_set(const QpProblem& pb,
     if (ac.kind == ConstraintKind::equality || !valid_entry(pb, ac) || flag(ac)) continue;
     load_normal(pb, ac);
     compute_d();
-    // Eigen's squaredNorm() order without its run-time alignment arithmetic (the same bits).
-    const bool own = detail::packet_order_pays(n);
-    const double zz =
-        own ? detail::packet_order_dot(&d_[q_], 1, &d_[q_], n - q_) : d_.segment(q_, n - q_).squaredNorm();
-    const double dd = own ? detail::packet_order_dot(d_.data(), 1, d_.data(), n) : d_.head(n).squaredNorm();
+    const double zz = d_.segment(q_, n - q_).squaredNorm();
+    const double dd = d_.head(n).squaredNorm();
     if (zz <= dep2 * dd) continue;
     act_[static_cast<std::size_t>(q_)] = ac;
     flag(ac) = 1;
