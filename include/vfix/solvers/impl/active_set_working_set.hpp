@@ -334,7 +334,7 @@ inline void ActiveSetQp::solve_on_manifold(const QpProblem& pb) noexcept {
   }
   x_.head(n) = x0_.head(n);
   if (q == 0) return;
-  if (detail::packet_order_pays(q))
+  if (detail::kEigenPacket == 2 && q <= detail::kSolvePanel)
     detail::upper_transposed_solve(R_.data(), R_.outerStride(), w_.data(), q);
   else
     R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().transpose().solveInPlace(w_.head(q));
