@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <functional>
 #include <memory>
+#include <numeric>
 #include <random>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@ using namespace vfix;
 
 struct Stats {
   double median = 0, p99 = 0, p999 = 0, max = 0;
+  double mean = 0;  ///< the run's total over its cycles: what a long run costs, tails included
 };
 
 inline Stats stats_of(std::vector<double> us) {
@@ -38,6 +40,7 @@ inline Stats stats_of(std::vector<double> us) {
   s.p99 = at(0.99);
   s.p999 = at(0.999);
   s.max = us.back();
+  s.mean = std::accumulate(us.begin(), us.end(), 0.0) / static_cast<double>(us.size());
   return s;
 }
 

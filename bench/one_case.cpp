@@ -13,7 +13,8 @@
 //   pivot  the retinal robot pivoting about the port inside the eye (section 1 of the cycle bench);
 //   dof    the same stack on a random chain of --dof revolute joints (default 20; section 3);
 //   hold   pivot's stack and a 5 µm dot at the start tip under 150 µm RMS tremor (growth bench, 4).
-// Exact mode unless --linear. Prints the median / p99 of CycleSolver::step and QP iterations.
+// Exact mode unless --linear. Prints the median, mean and p99 of CycleSolver::step, the median
+// of its solve stage (CycleResult::solve_time_s) and the QP iterations per cycle.
 
 #include "cycle_harness.hpp"
 
@@ -58,7 +59,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "unknown --case '%s' (pivot, dof, hold)\n", which.c_str());
     return 2;
   }
-  std::printf("%s, %s: %d cycles, median %.3f us, p99 %.3f us, QP iterations per cycle %.2f\n", which.c_str(),
-              to_string(config.mode).data(), cycles, r.cycle_us.median, r.cycle_us.p99, r.mean_iterations);
+  std::printf(
+      "%s, %s: %d cycles, median %.3f us, mean %.3f us, p99 %.3f us, solve stage median %.3f us, QP iterations "
+      "per cycle %.2f\n",
+      which.c_str(), to_string(config.mode).data(), cycles, r.cycle_us.median, r.cycle_us.mean, r.cycle_us.p99,
+      r.solve_us.median, r.mean_iterations);
   return 0;
 }

@@ -170,14 +170,20 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
   bool outside;
   double gauge = -kInf;
   if (facets) {
-    // Inside the ball of radius r_rows no facet is above it: the gauge only matters beyond.
-    if (!facets_cannot_exceed(blk.a, blk.dim, r_rows)) gauge = facet_gauge(blk);
     // Outside the polytope but inside the ball it is stated to lie in (r_rows / cos θ):
     // within the form's tolerance, so not recovering; its rows move it back in. (This
     // matters for fixtures whose block basis turns with the state, as the port RCM's:
     // last cycle's vertex at r/cos θ is this cycle's facet direction.)
-    outside = gauge > r_rows + tol + slack && na > r_rows / cos_t + tol + slack;
-    verdict.near_outside = verdict.near_outside || gauge > r_rows + tol;
+    const bool beyond_ball = na > r_rows / cos_t + tol + slack;
+    // Inside the ball of radius r_rows no facet is above it: the gauge only matters beyond,
+    // and there only to plan a block outside that outer ball or to hold it at its gauge.
+    const bool beyond_inscribed = !facets_cannot_exceed(blk.a, blk.dim, r_rows);
+    if (beyond_inscribed && (beyond_ball || hold_gauge)) gauge = facet_gauge(blk);
+    outside = gauge > r_rows + tol + slack && beyond_ball;
+    if (gauge > -kInf)
+      verdict.near_outside = verdict.near_outside || gauge > r_rows + tol;
+    else
+      verdict.gauge_unread = verdict.gauge_unread || beyond_inscribed;
   } else {
     outside = na > r * (1.0 + config.exact_tolerance) + tol + slack;
     verdict.near_outside = verdict.near_outside || na > r * (1.0 + config.exact_tolerance) + tol;
@@ -191,6 +197,20 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
     verdict.gauge_held = verdict.gauge_held || p.r_rows > r_rows;
   }
   p.allowance = block_allowance(p.form, p.r_eff, blk, config, cos_t);
+}
+
+bool CycleBlocks::near_outside(const CycleConfig& config, const PlanVerdict& verdict) const noexcept {
+  if (verdict.near_outside || !verdict.gauge_unread) return verdict.near_outside;
+  // The test plan_round leaves out when it does not need the gauge (the blocks are as planned).
+  for (int b : live_) {
+    const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
+    const BlockPlan& p = plan_[static_cast<std::size_t>(b)];
+    if ((blk.shape != BlockShape::ball && blk.shape != BlockShape::shell) || !polyhedral(blk, config)) continue;
+    if (!facets_cannot_exceed(blk.a, blk.dim, p.r_target) &&
+        facet_gauge(blk) > p.r_target + config.qp_feasibility_tolerance)
+      return true;
+  }
+  return false;
 }
 
 void CycleBlocks::plan_shell_inner(const CycleConfig& config, int b, double slack, PlanVerdict& verdict) noexcept {

@@ -54,7 +54,7 @@ CycleStatus solve_qp_with_recovery(CycleWorkspace& cycle, PlanVerdict plan) noex
     stage_a_done = true;
   }
   LoopOutcome out = cycle.loop.run(cycle.qp, true, cycle.log, cycle.result);
-  if (out == LoopOutcome::infeasible && !plan.any_recovering && plan.near_outside) {
+  if (out == LoopOutcome::infeasible && !plan.any_recovering && cycle.blocks.near_outside(cycle.config, plan)) {
     // A block slightly outside could not simply be moved back in: plan it as recovering, or
     // (a facet block within its form's allowance) as not getting further out.
     plan = cycle.blocks.plan(cycle.config, 0.0, true);

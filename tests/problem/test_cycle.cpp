@@ -339,6 +339,37 @@ TEST_CASE("coarse facets do not trap the tool: pivoting with 4x4 and 8x8 facets 
   }
 }
 
+TEST_CASE("linear mode: a block just outside its polygon and pinned there is held at its gauge, not stopped",
+          "[problem][facets]") {
+  // A line's 12-gon rows n_jᵀv ≤ ε, the tip 1 % beyond facet j along its normal (inside the
+  // ball of radius ε/cos 15° the polygon lies in: within the form's tolerance, not recovering)
+  // and a plane behind it: the rows at ε cannot be met. The re-plan after that infeasible
+  // solve puts the block's rows at its gauge, which only that solve asks for.
+  const RobotModel robot = cartesian_tool();
+  const double eps = 1e-5;
+  FixtureOptions o;
+  o.facets_n = 12;
+  const LineFixture probe(Vec3::Zero(), Vec3::UnitZ(), eps, o);
+  for (int j = 0; j < probe.facets().count(); j += 5) {
+    const Vec3 normal = probe.plane_basis() * probe.facets().directions.col(j).head<2>();
+    const Vec3 tip = 1.01 * eps * normal;
+    VecX q = VecX::Zero(6);
+    q.head<3>() = tip - state_at(robot, q).tip;
+    REQUIRE((state_at(robot, q).tip - tip).norm() < 1e-15);
+    CycleSolver solver(robot,
+                       list(std::make_unique<LineFixture>(Vec3::Zero(), Vec3::UnitZ(), eps, o),
+                            std::make_unique<PlaneFixture>(tip, -normal, PlaneSide::below, 1e-10)),
+                       CycleConfig{});
+    OperatorInput out;
+    out.linear = 1e-6 * normal;  // pushing further out
+    const CycleResult& r = solver.step(q, out);
+    INFO("facet " << j << ": " << to_string(r.status));
+    REQUIRE(r.status == CycleStatus::ok);
+    CHECK(r.residuals[0] <= 0.01 * eps + 1e-12);  // no further out than its gauge
+    CHECK(r.residuals[1] <= 1e-12);
+  }
+}
+
 TEST_CASE("a soft fixture pulls, never holds", "[problem]") {
   const RobotModel robot = cartesian_tool(0.01, 0.5);
   FixtureOptions soft;
