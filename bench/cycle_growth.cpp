@@ -26,19 +26,6 @@ using namespace vfix_bench;
 
 namespace {
 
-/// `count` no-go planes tangent to the sphere of radius `distance` about `center`, outward
-/// normals spread evenly over the sphere (a Fibonacci lattice): beyond each one is forbidden.
-void add_no_go_planes(std::vector<std::unique_ptr<Fixture>>& f, const Vec3& center, double distance, int count) {
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < count; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / count, rho = std::sqrt(1.0 - z * z);
-    const Vec3 n(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
-    FixtureOptions o;
-    o.label = "no_go_" + std::to_string(i);
-    f.push_back(std::make_unique<PlaneFixture>(center + distance * n, n, PlaneSide::below, 1e-5, o));
-  }
-}
-
 /// K planes 30 µm ahead of the start tip, normals 25° off the push direction p and spread
 /// about it: a tip pushed along p ends in their common corner, with up to three of them active.
 void add_corner(std::vector<std::unique_ptr<Fixture>>& f, const Task& t, const Vec3& p, int count) {

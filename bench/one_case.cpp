@@ -8,9 +8,10 @@
 // in speed by a third (docs/performance.md, "Which CPU").
 //
 //   build/release/bench/vfix_bench_one_case [--case pivot|dof|hold] [--linear] [--dof N]
-//                                           [--seed S] [--cycles N]
+//                                           [--seed S] [--cycles N] [--no-go N]
 // Cases (as in vfix_bench_cycle and vfix_bench_cycle_growth):
-//   pivot  the retinal robot pivoting about the port inside the eye (section 1 of the cycle bench);
+//   pivot  the retinal robot pivoting about the port inside the eye (section 1 of the cycle bench),
+//          with --no-go N inactive no-go planes about the eye (the growth bench, section 1);
 //   dof    the same stack on a random chain of --dof revolute joints (default 20; section 3);
 //   hold   pivot's stack and a 5 µm dot at the start tip under 150 µm RMS tremor (growth bench, 4).
 // Exact mode unless --linear. Prints the median, mean and p99 of CycleSolver::step, the median
@@ -43,7 +44,10 @@ int main(int argc, char** argv) {
   const RetinalTask rt(VFIX_SOURCE_DIR);
   RunResult r;
   if (which == "pivot") {
-    r = run(rt.task, surgical_stack(rt.geo, 12, FixtureForm::linear), config, cycles);
+    auto f = surgical_stack(rt.geo, 12, FixtureForm::linear);
+    add_no_go_planes(f, rt.geo.eye_center, rt.geo.eye_radius - rt.geo.eye_margin + 5e-4,
+                     arg_int(argc, argv, "--no-go", 0));
+    r = run(rt.task, std::move(f), config, cycles);
   } else if (which == "dof") {
     const auto seed = static_cast<std::uint64_t>(arg_int(argc, argv, "--seed", 7));
     const RobotModel chain = random_chain(arg_int(argc, argv, "--dof", 20), seed);
