@@ -180,10 +180,7 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
     const bool beyond_inscribed = !facets_cannot_exceed(blk.a, blk.dim, r_rows);
     if (beyond_inscribed && (beyond_ball || hold_gauge)) gauge = facet_gauge(blk);
     outside = gauge > r_rows + tol + slack && beyond_ball;
-    if (gauge > -kInf)
-      verdict.near_outside = verdict.near_outside || gauge > r_rows + tol;
-    else
-      verdict.gauge_unread = verdict.gauge_unread || beyond_inscribed;
+    // Whether it is near outside is left to near_outside(): only an infeasible solve asks.
   } else {
     outside = na > r * (1.0 + config.exact_tolerance) + tol + slack;
     verdict.near_outside = verdict.near_outside || na > r * (1.0 + config.exact_tolerance) + tol;
@@ -200,8 +197,8 @@ void CycleBlocks::plan_round(const CycleConfig& config, int b, double slack, boo
 }
 
 bool CycleBlocks::near_outside(const CycleConfig& config, const PlanVerdict& verdict) const noexcept {
-  if (verdict.near_outside || !verdict.gauge_unread) return verdict.near_outside;
-  // The test plan_round leaves out when it does not need the gauge (the blocks are as planned).
+  if (verdict.near_outside) return true;
+  // A facet block is near outside when a facet is above r_rows (the blocks are as planned).
   for (int b : live_) {
     const ConstraintBlock& blk = blocks_[static_cast<std::size_t>(b)];
     const BlockPlan& p = plan_[static_cast<std::size_t>(b)];

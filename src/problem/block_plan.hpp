@@ -59,11 +59,10 @@ struct BlockPlan {
 /// What planning found, for the solve stage to act on.
 struct PlanVerdict {
   bool any_recovering = false;  ///< some hard block is violated at q beyond the planning slack
-  /// Some block is outside its form by less than the slack. A facet block's part of it is
-  /// left to CycleBlocks::near_outside, which only an infeasible solve asks.
+  /// Some block other than a facet block is outside its form by less than the slack
+  /// (CycleBlocks::near_outside adds the facet blocks, which only an infeasible solve asks).
   bool near_outside = false;
-  bool gauge_held = false;    ///< some facet block got its rows at its current gauge
-  bool gauge_unread = false;  ///< some facet block beyond its inscribed ball was planned without its gauge
+  bool gauge_held = false;  ///< some facet block got its rows at its current gauge
 };
 
 /// The fixtures' blocks of this cycle and their plans.
@@ -92,7 +91,7 @@ class CycleBlocks {
   /// within the form's tolerance gets its rows at its current gauge.
   PlanVerdict plan(const CycleConfig& config, double slack, bool hold_gauge) noexcept;
   /// Whether some block of `verdict`'s plan is outside its form by less than the slack: the
-  /// verdict's own answer, completed with the facet gauges its plan did not need.
+  /// verdict's answer, or a facet block whose gauge is above its rows' radius.
   bool near_outside(const CycleConfig& config, const PlanVerdict& verdict) const noexcept;
 
   /// v = a + BΔq of block b at x.
